@@ -7,6 +7,7 @@ one line on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import logging
 import sys
@@ -18,6 +19,11 @@ from harness.evaluate import EvalSettings, evaluate
 from harness.io import FORMATS, read_trajectory
 
 EXIT_BAD_INPUT = 2
+
+
+# Modules that add subcommands: each has ``register(subparsers)`` which adds its parsers
+# and sets ``func`` (args -> exit status). Listed here so every command is discoverable.
+COMMAND_MODULES: tuple[str, ...] = ()
 
 
 def _add_evaluate(sub: argparse._SubParsersAction) -> None:
@@ -110,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
     _add_evaluate(sub)
+    for module_name in COMMAND_MODULES:
+        importlib.import_module(module_name).register(sub)
     return parser
 
 
