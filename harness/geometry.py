@@ -100,8 +100,9 @@ def rotation_angle_rad(rotation: np.ndarray) -> np.ndarray:
     Uses atan2(|axis part|, trace part) rather than arccos((tr - 1) / 2), which loses
     about half the significant digits for the small angles of frame-to-frame errors.
 
-    >>> float(np.degrees(rotation_angle_rad(Rotation.from_euler("z", 30, degrees=True).as_matrix())))
-    30.000000000000004
+    >>> rot = Rotation.from_euler("z", 30, degrees=True).as_matrix()
+    >>> round(float(np.degrees(rotation_angle_rad(rot))), 12)
+    30.0
     """
     trace = np.trace(rotation, axis1=-2, axis2=-1)
     skew = np.stack(

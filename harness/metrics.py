@@ -102,28 +102,28 @@ def pairs_by_frames(n: int, delta: int, all_pairs: bool = False) -> np.ndarray:
     if delta < 1:
         raise MetricError(f"RPE delta in frames must be >= 1, got {delta}")
     start = np.arange(0, n - delta) if all_pairs else np.arange(0, n, delta)[:-1]
-    if not all_pairs:
-        start = start[start + delta < n]
     return np.column_stack([start, start + delta])
 
 
-def pairs_by_path(positions_m: np.ndarray, delta_m: float) -> np.ndarray:
+def pairs_by_path(positions_m: np.ndarray, delta_m: float, start_at_first_pose: bool = True) -> np.ndarray:
     """Consecutive pairs along the path, each at least ``delta_m`` travelled (evo's rule).
 
     The path counter restarts at each accepted pose, so segments cover the trajectory
-    without overlap. A sequential scan: the restart makes each step depend on the last.
+    without overlap. ``start_at_first_pose=False`` starts the first pair at the first pose
+    ``delta_m`` along instead, as older evo releases did (their saved results, e.g. for
+    KITTI 00, are reproduced with it). A sequential scan: each restart depends on the last.
     """
     if delta_m <= 0:
         raise MetricError(f"RPE delta in metres must be > 0, got {delta_m}")
     steps = np.linalg.norm(np.diff(positions_m, axis=0), axis=1)
-    ids = [0]
+    ids = [0] if start_at_first_pose else []
     travelled = 0.0
     for i, step in enumerate(steps.tolist(), start=1):
         travelled += step
         if travelled >= delta_m:
             ids.append(i)
             travelled = 0.0
-    ids_arr = np.asarray(ids)
+    ids_arr = np.asarray(ids, dtype=np.int64)
     return np.column_stack([ids_arr[:-1], ids_arr[1:]])
 
 
@@ -145,14 +145,20 @@ def relative_error(
     delta_unit: Literal["frames", "m"] = "frames",
     all_pairs: bool = False,
     scale: float = 1.0,
+    pairs_from: Literal["ref", "est"] = "ref",
+    start_at_first_pose: bool = True,
 ) -> RelativeError:
     """RPE: error ``E = (ref_i^-1 ref_j)^-1 (est_i^-1 est_j)`` over pose pairs (i, j).
 
     Args:
-        delta: pair distance, in frames of the association or metres of reference path.
+        delta: pair distance, in frames of the association or metres of path.
         all_pairs: every start index instead of consecutive, non-overlapping pairs.
         scale: multiply estimate translations first (e.g. the Sim(3) scale for
             monocular methods); 1.0 is the metric RPE.
+        pairs_from: whose path measures a delta in metres. "ref" (default) measures the
+            ground-truth distance, as the KITTI devkit does, so every method is scored on
+            the same pairs; "est" is evo's default and depends on the estimate's scale.
+        start_at_first_pose: see :func:`pairs_by_path`.
     """
     n = len(assoc.est)
     if delta_unit == "frames":
@@ -160,7 +166,8 @@ def relative_error(
     elif delta_unit == "m":
         if all_pairs:
             raise MetricError("all_pairs is defined for deltas in frames only")
-        pairs = pairs_by_path(assoc.ref.positions_m, float(delta))
+        path_source = assoc.ref if pairs_from == "ref" else assoc.est
+        pairs = pairs_by_path(path_source.positions_m, float(delta), start_at_first_pose)
     else:
         raise MetricError(f"delta_unit must be 'frames' or 'm', got {delta_unit!r}")
     if pairs.shape[0] == 0:
