@@ -41,24 +41,30 @@ MAX_PLAUSIBLE_SECONDS = 1e11
 _SPLIT = re.compile(r"[,\s]+")
 
 
-def _data_lines(path: Path) -> tuple[list[int], list[list[str]]]:
-    """(1-based line numbers, tokens) of the non-comment, non-blank lines of a file."""
+def _read_text(path: Path) -> str:
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        return path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise FormatError(path, None, "file not found") from None
     except UnicodeDecodeError as exc:
         raise FormatError(path, None, f"not a text file ({exc.reason})") from None
     except OSError as exc:
         raise FormatError(path, None, f"cannot read ({exc.strerror})") from None
-    numbers, rows = [], []
+
+
+def _data_lines(text: str) -> tuple[list[int], list[str]]:
+    """(1-based line numbers, stripped text) of the non-comment, non-blank lines."""
+    numbers, lines = [], []
     for number, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
-        if not stripped or stripped.startswith("#") or stripped.startswith("%"):
-            continue
-        numbers.append(number)
-        rows.append([tok for tok in _SPLIT.split(stripped) if tok])
-    return numbers, rows
+        if stripped and stripped[0] not in "#%":
+            numbers.append(number)
+            lines.append(stripped)
+    return numbers, lines
+
+
+def _tokens(line: str) -> list[str]:
+    return [tok for tok in _SPLIT.split(line) if tok]
 
 
 def _is_header(tokens: list[str]) -> bool:
@@ -68,40 +74,54 @@ def _is_header(tokens: list[str]) -> bool:
 
 def _parse_table(
     path: Path, expected: str, columns: tuple[int, ...], skip_header: bool = True
-) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
-    """Parse rows into a float array; every row must have one of ``columns`` counts.
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Parse data lines into a float array; every row must have one of ``columns`` counts.
 
-    Returns (values (N, C), line numbers (N,), raw tokens). Rows longer than the
-    largest allowed count are truncated only when ``columns`` ends with -1.
+    Returns (values (N, C), 1-based line numbers (N,), the stripped data lines). With
+    ``columns`` ending in -1, rows may be wider and only the first columns are kept.
+    numpy's C parser reads well-formed files; only when it refuses one does the
+    line-by-line parser run, to say exactly where and why.
     """
-    numbers, rows = _data_lines(path)
-    if skip_header and rows and _is_header(rows[0]):
-        numbers, rows = numbers[1:], rows[1:]
-    if not rows:
+    numbers, lines = _data_lines(_read_text(path))
+    if skip_header and lines and _is_header(_tokens(lines[0])):
+        numbers, lines = numbers[1:], lines[1:]
+    if not lines:
         raise FormatError(path, None, f"no poses found; expected lines '{expected}'")
     open_ended = columns[-1] == -1
     allowed = [c for c in columns if c != -1]
-    width = len(rows[0])
-    if not open_ended and width not in allowed:
-        raise FormatError(path, numbers[0], f"{width} values, expected '{expected}'")
-    if open_ended and width < min(allowed):
+    width = len(_tokens(lines[0]))
+    if (not open_ended and width not in allowed) or width < min(allowed):
         raise FormatError(path, numbers[0], f"{width} values, expected '{expected}'")
     keep = width if not open_ended else max(min(allowed), min(width, max(allowed)))
-    values = np.empty((len(rows), keep))
-    for i, (number, tokens) in enumerate(zip(numbers, rows)):
+    try:
+        delimiter = "," if "," in lines[0] else None
+        values = np.loadtxt(lines, delimiter=delimiter, comments=None, ndmin=2, dtype=np.float64)
+        if values.shape != (len(lines), width):
+            raise ValueError("shape")
+    except ValueError:
+        values = _parse_rows(path, numbers, lines, width, expected)
+    values = values[:, :keep]
+    bad = np.flatnonzero(~np.isfinite(values).all(axis=1))
+    if bad.size:
+        raise FormatError(path, numbers[bad[0]], "NaN or infinite value; poses must be finite")
+    return values, np.asarray(numbers), lines
+
+
+def _parse_rows(path: Path, numbers: list[int], lines: list[str], width: int, expected: str) -> np.ndarray:
+    """Line-by-line parse that raises at the first bad line."""
+    values = np.empty((len(lines), width))
+    for i, (number, line) in enumerate(zip(numbers, lines)):
+        tokens = _tokens(line)
         if len(tokens) != width:
             raise FormatError(
                 path, number, f"{len(tokens)} values, expected {width} like line {numbers[0]}"
             )
         try:
-            values[i] = [float(tok) for tok in tokens[:keep]]
+            values[i] = [float(tok) for tok in tokens]
         except ValueError:
-            bad = next(tok for tok in tokens[:keep] if not _is_float(tok))
+            bad = next(tok for tok in tokens if not _is_float(tok))
             raise FormatError(path, number, f"'{bad}' is not a number; expected '{expected}'") from None
-    bad = np.flatnonzero(~np.isfinite(values).all(axis=1))
-    if bad.size:
-        raise FormatError(path, numbers[bad[0]], "NaN or infinite value; poses must be finite")
-    return values, np.asarray(numbers), rows
+    return values
 
 
 def _is_float(token: str) -> bool:
@@ -302,7 +322,7 @@ def read_euroc(path: Path | str, duplicates: str = "error") -> Trajectory:
     path = Path(path)
     expected = "timestamp_ns, px, py, pz, qw, qx, qy, qz[, ...]"
     values, lines, rows = _parse_table(path, expected, (8, -1))
-    ns = np.array([_parse_ns(tokens[0]) for tokens in rows], dtype=np.int64)
+    ns = np.array([_parse_ns(_tokens(row)[0]) for row in rows], dtype=np.int64)
     stamps = (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
     keep = _check_stamps(path, stamps, lines, "stamps were divided by 1e9 already", duplicates)
     values, lines, stamps = values[keep], lines[keep], stamps[keep]

@@ -65,13 +65,29 @@ class Trajectory:
         rot = np.broadcast_to(np.eye(3), (positions_m.shape[0], 3, 3))
         return Trajectory(np.asarray(timestamps_s, np.float64), se3_from_rt(rot, positions_m))
 
-    def subset(self, index: np.ndarray) -> "Trajectory":
-        """A new trajectory with the poses at ``index`` (integer or boolean)."""
-        return Trajectory(self.timestamps_s[index], self.world_from_cam[index], self.valid[index])
+    @classmethod
+    def _derived(cls, timestamps_s: np.ndarray, world_from_cam: np.ndarray, valid: np.ndarray) -> "Trajectory":
+        """Build from arrays derived from a checked trajectory by operations that keep its
+        invariants (ordered subsets, rigid or similarity transforms): skips re-validation,
+        which dominates the cost of evaluating long trajectories."""
+        traj = object.__new__(cls)
+        for name, value in (("timestamps_s", timestamps_s), ("world_from_cam", world_from_cam), ("valid", valid)):
+            value = np.asarray(value)
+            value.setflags(write=False)
+            object.__setattr__(traj, name, value)
+        return traj
+
+    def subset(self, index: np.ndarray | slice) -> "Trajectory":
+        """A new trajectory with the poses at ``index`` (increasing integers, mask or slice)."""
+        if not isinstance(index, slice):
+            index = np.asarray(index)
+            if index.dtype != bool and np.any(np.diff(index) <= 0):
+                raise TrajectoryError("subset indices must be strictly increasing")
+        return Trajectory._derived(self.timestamps_s[index], self.world_from_cam[index], self.valid[index])
 
     def transformed(self, new_from_world: Sim3) -> "Trajectory":
         """A new trajectory re-expressed in another world frame (scale applies to positions)."""
-        return Trajectory(
+        return Trajectory._derived(
             self.timestamps_s, new_from_world.apply_to_poses(self.world_from_cam), self.valid
         )
 
