@@ -1,7 +1,7 @@
 # Every target sets up .venv on first use; `make test` and `make table-vo` work on a fresh clone.
+# Real dataset samples: $HARNESS_REAL_DATA, else ../shared/data/real beside the clone.
 PY := .venv/bin/python
 STAMP := .venv/.installed
-DATA_REAL ?= ../shared/data/real
 
 .PHONY: setup test test-slow table-vo bench-metrics clean-venv
 
@@ -20,13 +20,13 @@ $(STAMP): requirements.txt requirements-dev.txt constraints.txt pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	HARNESS_REAL_DATA=$(DATA_REAL) $(PY) -m pytest
+	$(PY) -m pytest
 
 test-slow: $(STAMP)
-	HARNESS_REAL_DATA=$(DATA_REAL) $(PY) -m pytest -m slow
+	$(PY) -m pytest -m slow
 
 bench-metrics: $(STAMP)
-	HARNESS_REAL_DATA=$(DATA_REAL) $(PY) -m harness.bench.metrics --out reports/bench/metrics.md
+	$(PY) -m harness.bench.metrics --out reports/bench/metrics.md
 
 clean-venv:
 	rm -rf .venv

@@ -138,7 +138,7 @@ def main() -> None:
     args = parser.parse_args()
     import os
 
-    real = args.real or Path(os.environ.get("HARNESS_REAL_DATA", "../shared/data/real"))
+    real = args.real or Path(os.environ.get("HARNESS_REAL_DATA", Path(__file__).resolve().parents[3] / "shared" / "data" / "real"))
     print(run(args.out, args.poses, args.repeats, args.evo_repeats, real))
 
 
