@@ -1,0 +1,1 @@
+"""The dense DROID-style VO engine: Lie groups, reprojection, bundle adjustment, flow."""
