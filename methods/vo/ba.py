@@ -89,23 +89,21 @@ def bundle_adjust(
         if free.numel() == 0 and not update_depth:
             break
         Ji, Jj, Jr = rep.jac_i, rep.jac_j, rep.jac_rho
-        WJi, WJj = wgt[..., None] * Ji, wgt[..., None] * Jj  # (E, P, 2, 6)
+        m = ii.shape[0]
+        WJi = (wgt[..., None] * Ji).reshape(m, 2 * p, 6)
+        WJj = (wgt[..., None] * Jj).reshape(m, 2 * p, 6)
+        Ji_f, Jj_f, r_f = Ji.reshape(m, 2 * p, 6), Jj.reshape(m, 2 * p, 6), r.reshape(m, 2 * p, 1)
+        WJi_t, WJj_t = WJi.transpose(1, 2), WJj.transpose(1, 2)
         # Pose blocks (E, 6, 6) and gradients (E, 6), summed over pixels and both axes.
-        Hii = torch.einsum("epki,epkj->eij", WJi, Ji)
-        Hij = torch.einsum("epki,epkj->eij", WJi, Jj)
-        Hjj = torch.einsum("epki,epkj->eij", WJj, Jj)
-        gi = torch.einsum("epki,epk->ei", WJi, r)
-        gj = torch.einsum("epki,epk->ei", WJj, r)
         B = torch.zeros(n, n, 6, 6, dtype=poses.dtype)
-        B.index_put_((ii, ii), Hii, accumulate=True)
+        B.index_put_((ii, ii), torch.bmm(WJi_t, Ji_f), accumulate=True)
+        Hij = torch.bmm(WJi_t, Jj_f)
         B.index_put_((ii, jj), Hij, accumulate=True)
         B.index_put_((jj, ii), Hij.transpose(1, 2), accumulate=True)
-        B.index_put_((jj, jj), Hjj, accumulate=True)
+        B.index_put_((jj, jj), torch.bmm(WJj_t, Jj_f), accumulate=True)
         g_pose = torch.zeros(n, 6, dtype=poses.dtype)
-        g_pose.index_add_(0, ii, gi)
-        g_pose.index_add_(0, jj, gj)
-        B = B.permute(0, 2, 1, 3).reshape(6 * n, 6 * n)
-        g_pose = g_pose.reshape(-1)
+        g_pose.index_add_(0, ii, torch.bmm(WJi_t, r_f)[..., 0])
+        g_pose.index_add_(0, jj, torch.bmm(WJj_t, r_f)[..., 0])
 
         if update_depth:
             C = torch.zeros(n, p, dtype=poses.dtype)
@@ -118,16 +116,14 @@ def bundle_adjust(
                 w_d = depth_prior.weight.reshape(n, p)
                 C = C + w_d * jac_d**2
                 g_rho = g_rho + w_d * jac_d * (depth_prior.depth.reshape(n, p) - 1.0 / rho_flat)
-            C = C + config.depth_damping
-            # Coupling E: pose k (6 rows) x inverse depth (ii[e], pixel) for k in {i, j}.
-            Ei = torch.einsum("epki,epk->epi", WJi, Jr)  # (E, P, 6)
-            Ej = torch.einsum("epki,epk->epi", WJj, Jr)
-            E = _coupling(n, p, ii, jj, Ei, Ej, poses.dtype)
-            C_inv = 1.0 / C.reshape(-1)
-            S = B - (E * C_inv) @ E.T
-            rhs = g_pose - E @ (C_inv * g_rho.reshape(-1))
+            C_inv = 1.0 / (C + config.depth_damping)
+            coupling = _Coupling.build(n, p, ii, jj, WJi.reshape(m, p, 2, 6), WJj.reshape(m, p, 2, 6), Jr)
+            S = B - coupling.schur(C_inv)
+            rhs = g_pose - coupling.apply(C_inv * g_rho)
         else:
             S, rhs = B, g_pose
+        S = S.permute(0, 2, 1, 3).reshape(6 * n, 6 * n)
+        rhs = rhs.reshape(-1)
 
         dxi = torch.zeros(6 * n, dtype=poses.dtype)
         if free.numel():
@@ -137,21 +133,61 @@ def bundle_adjust(
             S_ff = S_ff + torch.diag(config.pose_damping + config.pose_damping_rel * diag)
             dxi[idx] = torch.linalg.solve(S_ff, rhs[idx])
         if update_depth:
-            drho = C_inv * (g_rho.reshape(-1) - E.T @ dxi)
-            rho = (rho.reshape(-1) + drho).reshape(n, h, w)
+            drho = C_inv * (g_rho - coupling.apply_transpose(dxi.reshape(n, 6)))
+            rho = (rho.reshape(n, p) + drho).reshape(n, h, w)
             rho = rho.clamp(config.min_inv_depth, config.max_inv_depth)
         poses = se3_exp(dxi.reshape(n, 6)) @ poses
     return BAResult(poses, rho, residual_px, n_valid)
 
 
-def _coupling(
-    n: int, p: int, ii: torch.Tensor, jj: torch.Tensor, Ei: torch.Tensor, Ej: torch.Tensor, dtype: torch.dtype
-) -> torch.Tensor:
-    """Dense (6N, N*P) coupling matrix between pose rows and inverse-depth columns."""
-    E = torch.zeros(n * 6, n * p, dtype=dtype)
-    cols = (ii[:, None] * p + torch.arange(p)[None, :])  # (E, P): rho of keyframe ii[e]
-    for pose_index, block in ((ii, Ei), (jj, Ej)):
-        rows = pose_index[:, None, None] * 6 + torch.arange(6)[None, None, :]  # (E, 1, 6)
-        rows = rows.expand(-1, p, -1)
-        E.index_put_((rows.reshape(-1), cols[..., None].expand(-1, -1, 6).reshape(-1)), block.reshape(-1), accumulate=True)
-    return E
+@dataclass(frozen=True)
+class _Coupling:
+    """The pose-depth coupling E, stored per keyframe and per edge instead of densely.
+
+    The inverse depths of keyframe i couple to pose i (through every edge leaving i,
+    summed in ``own``) and to pose j of each edge i -> j (``other``). Products with E are
+    then sums over these (P, 6) blocks, so the Schur complement costs O(edges^2 / K * P)
+    instead of O(K^3 P).
+    """
+
+    n: int
+    ii: torch.Tensor  # (E,)
+    jj: torch.Tensor  # (E,)
+    own: torch.Tensor  # (N, P, 6): d(normal eqs)/(pose i, rho_i)
+    other: torch.Tensor  # (E, P, 6): (pose jj[e], rho of ii[e])
+
+    @staticmethod
+    def build(n, p, ii, jj, WJi, WJj, Jr) -> "_Coupling":
+        own = torch.zeros(n, p, 6, dtype=Jr.dtype)
+        own.index_add_(0, ii, (WJi * Jr[..., None]).sum(2))
+        other = (WJj * Jr[..., None]).sum(2)
+        return _Coupling(n, ii, jj, own, other)
+
+    def schur(self, C_inv: torch.Tensor) -> torch.Tensor:
+        """(N, N, 6, 6) blocks of E C^-1 E^T."""
+        n = self.n
+        out = torch.zeros(n, n, 6, 6, dtype=C_inv.dtype)
+        own_w = self.own * C_inv[..., None]
+        keyframes = torch.arange(n)
+        out.index_put_((keyframes, keyframes), torch.bmm(own_w.transpose(1, 2), self.own), accumulate=True)
+        cross = torch.bmm(own_w[self.ii].transpose(1, 2), self.other)  # (E, 6, 6): (i, j)
+        out.index_put_((self.ii, self.jj), cross, accumulate=True)
+        out.index_put_((self.jj, self.ii), cross.transpose(1, 2), accumulate=True)
+        # Pairs of edges leaving the same keyframe couple their target poses.
+        e1, e2 = torch.nonzero(self.ii[:, None] == self.ii[None, :], as_tuple=True)
+        other_w = self.other * C_inv[self.ii][..., None]
+        pair = torch.bmm(other_w[e1].transpose(1, 2), self.other[e2])
+        out.index_put_((self.jj[e1], self.jj[e2]), pair, accumulate=True)
+        return out
+
+    def apply(self, x: torch.Tensor) -> torch.Tensor:
+        """E @ x for x over inverse depths (N, P) -> (N, 6)."""
+        out = torch.einsum("kpd,kp->kd", self.own, x)
+        out.index_add_(0, self.jj, torch.einsum("epd,ep->ed", self.other, x[self.ii]))
+        return out
+
+    def apply_transpose(self, dxi: torch.Tensor) -> torch.Tensor:
+        """E^T @ dxi for pose updates (N, 6) -> (N, P)."""
+        out = torch.einsum("kpd,kd->kp", self.own, dxi)
+        out.index_add_(0, self.ii, torch.einsum("epd,ed->ep", self.other, dxi[self.jj]))
+        return out

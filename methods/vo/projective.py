@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import torch
 
-from methods.vo.lie import hat, se3_adjoint, se3_inverse
+from methods.vo.lie import se3_adjoint, se3_inverse
 
 # Points closer than this (in the target camera, in units of the normalised plane) are
 # behind or at the camera: they get zero weight.
@@ -72,19 +72,23 @@ def reproject(
     coords = torch.stack([u, v], -1)
     if not jacobians:
         return Reprojection(coords, valid)
+    # Closed-form d(u, v)/d xi_j for a left perturbation of G_j, xi = (v, w):
+    # dX'/dv = rho I and dX'/dw = -hat(X'), chained with the pinhole derivative.
+    x, y = Xp[..., 0] / z_safe, Xp[..., 1] / z_safe  # normalised coordinates in j
+    inv_z = 1.0 / z_safe
     zero = torch.zeros_like(z)
-    d_proj = torch.stack(
+    jac_j = torch.stack(
         [
-            torch.stack([fx / z_safe, zero, -fx * Xp[..., 0] / z_safe**2], -1),
-            torch.stack([zero, fy / z_safe, -fy * Xp[..., 1] / z_safe**2], -1),
+            torch.stack([fx * rho * inv_z, zero, -fx * rho * x * inv_z, -fx * x * y, fx * (1 + x * x), -fx * y], -1),
+            torch.stack([zero, fy * rho * inv_z, -fy * rho * y * inv_z, -fy * (1 + y * y), fy * x * y, fy * x], -1),
         ],
         -2,
-    )  # (E, P, 2, 3)
-    # Left perturbation of G_j: d X'_xyz / d xi_j = [rho I | -hat(X'_xyz)].
-    eye = torch.eye(3, dtype=Xp.dtype).expand(Xp.shape[:-1] + (3, 3))
-    dX_dxi_j = torch.cat([rho[..., None, None] * eye, -hat(Xp)], -1)  # (E, P, 3, 6)
-    jac_j = d_proj @ dX_dxi_j
+    )  # (E, P, 2, 6)
     # Left perturbation of G_i acts as G_ij <- G_ij Exp(-xi_i) = Exp(-Adj(G_ij) xi_i) G_ij.
-    jac_i = -(jac_j @ se3_adjoint(G_ij)[:, None])
-    jac_rho = (d_proj @ t[:, None, :, None])[..., 0]  # (E, P, 2)
+    e, p = rho.shape
+    jac_i = -torch.bmm(jac_j.reshape(e, p * 2, 6), se3_adjoint(G_ij)).reshape(e, p, 2, 6)
+    # d X'/d rho = t: chained with the pinhole derivative.
+    jac_rho = torch.stack(
+        [fx * inv_z * (t[:, None, 0] - x * t[:, None, 2]), fy * inv_z * (t[:, None, 1] - y * t[:, None, 2])], -1
+    )  # (E, P, 2)
     return Reprojection(coords, valid, jac_i, jac_j, jac_rho)

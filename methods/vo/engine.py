@@ -1,0 +1,291 @@
+"""The streaming DROID-style VO front end: keyframe window, flow steps, dense BA.
+
+Per frame: the new frame starts at the previous frame's pose (identity relative
+motion), the flow model measures the edge from the newest keyframe, and a motion filter
+decides whether it becomes a keyframe (mean flow above a threshold). Non-keyframes get a
+pose-only BA against the keyframe and are stored relative to it, so they follow later
+refinements of that keyframe. A new keyframe joins a sliding window with edges to its
+temporal neighbours, and ``flow_rounds`` rounds of [induced flow -> flow model ->
+``ba_iterations`` Gauss-Newton iterations on poses and inverse depths] follow.
+
+Memory is bounded by the window: images and depths of keyframes that leave it are
+dropped; only their poses (16 floats each) and the per-frame relative poses remain.
+
+Hooks for depth priors (RoMeO) are the ``DepthSource`` protocol: how a new keyframe's
+inverse depth is initialised and which depth targets the BA is regularised towards.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import cv2
+import numpy as np
+import torch
+
+from harness.camera import Camera
+from methods.vo.ba import BAConfig, DepthPrior, bundle_adjust
+from methods.vo.flow import FlowModel, pool_to_grid, to_grey
+from methods.vo.lie import se3_inverse
+from methods.vo.projective import pixel_grid, reproject
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    """Defaults follow DROID-SLAM's front end where it has one (frames at 240x320-class)."""
+
+    grid_factor: int = 8  # inverse depth lives at 1/8 of the working resolution
+    window: int = 12  # keyframes kept in the optimisation window
+    edge_radius: int = 2  # edges between keyframes at most this far apart in the window
+    warmup_keyframes: int = 6  # the initial graph is optimised once this many exist
+    warmup_iterations: int = 8  # BA iterations on the initial graph (4 flow rounds of 2)
+    flow_rounds: int = 6  # per new keyframe: flow steps ...
+    ba_iterations: int = 2  # ... each followed by this many Gauss-Newton iterations
+    pose_only_iterations: int = 4  # non-keyframes
+    keyframe_min_flow_px: float = 8.0  # motion filter: mean flow at working resolution
+    init_inv_depth: float = 1.0  # constant initial inverse depth (DROID-VO: no prior)
+    min_confidence: float = 0.5  # a correspondence counts as confident above this
+    min_confident_fraction: float = 0.05  # fewer confident pixels on the newest edges: lost
+    max_residual_px: float = 8.0  # weighted RMS residual on the grid above this: lost
+    refresh_old_edges: bool = False  # re-run the flow model on edges of older keyframes
+    ba: BAConfig = field(default_factory=BAConfig)
+
+
+class DepthSource(Protocol):
+    """How keyframe depths are initialised and regularised (RoMeO plugs in here)."""
+
+    def initial_inv_depth(self, frame_index: int, image: np.ndarray, grid_shape: tuple[int, int],
+                          previous: np.ndarray | None) -> np.ndarray: ...
+
+    def prior(self, keyframe_indices: list[int]) -> DepthPrior | None: ...
+
+
+class ConstantDepth:
+    """DROID-VO's initialisation: a constant inverse depth, the previous keyframe's median."""
+
+    def __init__(self, init_inv_depth: float) -> None:
+        self.init_inv_depth = init_inv_depth
+
+    def initial_inv_depth(self, frame_index, image, grid_shape, previous):
+        value = self.init_inv_depth if previous is None else float(np.median(previous))
+        return np.full(grid_shape, value, dtype=np.float64)
+
+    def prior(self, keyframe_indices):
+        return None
+
+
+@dataclass
+class _Keyframe:
+    frame_index: int
+    grey: np.ndarray  # (H, W) float32 working-resolution image
+    cam_from_world: torch.Tensor  # (4, 4)
+    inv_depth: torch.Tensor  # (h, w)
+
+
+@dataclass
+class _Edge:
+    target: torch.Tensor  # (P, 2) grid coordinates in j
+    weight: torch.Tensor  # (P, 2)
+
+
+class TrackingLost(Exception):
+    """Raised inside the engine when BA diverges or correspondences run out."""
+
+
+class VOEngine:
+    """Streaming engine; feed frames in order with :meth:`track`, then :meth:`trajectory`."""
+
+    def __init__(self, camera: Camera, flow: FlowModel, config: EngineConfig = EngineConfig(),
+                 depth: DepthSource | None = None) -> None:
+        self.config = config
+        self.flow = flow
+        self.depth = depth or ConstantDepth(config.init_inv_depth)
+        f = config.grid_factor
+        self.height, self.width = (camera.height // f) * f, (camera.width // f) * f
+        self.grid_shape = (self.height // f, self.width // f)
+        grid_cam = camera.cropped(0, 0, self.width, self.height).resized(*self.grid_shape[::-1])
+        self.intrinsics = torch.tensor([grid_cam.fx, grid_cam.fy, grid_cam.cx, grid_cam.cy], dtype=torch.float64)
+        self.window: list[_Keyframe] = []
+        self.edges: dict[tuple[int, int], _Edge] = {}  # keyed by keyframe frame indices
+        self.keyframe_poses: dict[int, np.ndarray] = {}  # frame index -> cam_from_world
+        self.frame_refs: list[tuple[int, np.ndarray]] = []  # per frame: (keyframe, cam_from_kf)
+        self.lost_at: int | None = None
+        self.residual_flow_px: list[list[float]] = []  # per keyframe, per flow round
+        self._n_keyframes = 0
+        self._last_pose = torch.eye(4, dtype=torch.float64)
+
+    # ------------------------------------------------------------------ frames
+
+    def track(self, frame_index: int, image: np.ndarray) -> None:
+        grey = to_grey(image)[: self.height, : self.width]
+        if self.lost_at is not None:
+            self.frame_refs.append((-1, np.eye(4)))
+            return
+        try:
+            self._track(frame_index, grey)
+        except TrackingLost as exc:
+            logger.info("tracking lost at frame %d: %s", frame_index, exc)
+            self.lost_at = frame_index
+            self.frame_refs.append((-1, np.eye(4)))
+
+    def _track(self, frame_index: int, grey: np.ndarray) -> None:
+        if not self.window:
+            self._add_keyframe(frame_index, grey, torch.eye(4, dtype=torch.float64))
+            return
+        kf = self.window[-1]
+        pose, mean_flow = self._track_against(kf, frame_index, grey)
+        if mean_flow < self.config.keyframe_min_flow_px:
+            self._store_relative(frame_index, kf, pose)
+            return
+        self._add_keyframe(frame_index, grey, pose)
+        self._optimise_new_keyframe()
+
+    def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray) -> tuple[torch.Tensor, float]:
+        """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
+        start = self._last_pose.clone()  # identity motion from the previous frame
+        poses = torch.stack([kf.cam_from_world, start])
+        rho = torch.stack([kf.inv_depth, kf.inv_depth])
+        ii, jj = torch.tensor([0]), torch.tensor([1])
+        edge = self._measure(grey_i=kf.grey, grey_j=grey, poses=poses, rho=rho, ii=ii, jj=jj,
+                             edge_frames=(kf.frame_index, frame_index))
+        grid = pixel_grid(*self.grid_shape).reshape(-1, 2)
+        moved = torch.linalg.norm(edge.target - grid, dim=-1)
+        w = edge.weight[:, 0]
+        mean_flow = float((moved * w).sum() / w.sum().clamp_min(1e-9)) * self.config.grid_factor
+        self._check_confident(edge.weight, "frame-to-keyframe edge")
+        result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, edge.target[None], edge.weight[None],
+                               torch.tensor([True, False]), self.config.pose_only_iterations,
+                               self.config.ba, update_depth=False)
+        pose = result.cam_from_world[1]
+        self._check_finite(pose, result.residual_px)
+        self._last_pose = pose
+        return pose, mean_flow
+
+    def _store_relative(self, frame_index: int, kf: _Keyframe, cam_from_world: torch.Tensor) -> None:
+        cam_from_kf = cam_from_world @ se3_inverse(kf.cam_from_world)
+        self.frame_refs.append((kf.frame_index, cam_from_kf.numpy()))
+
+    # ------------------------------------------------------------------ keyframes
+
+    def _add_keyframe(self, frame_index: int, grey: np.ndarray, cam_from_world: torch.Tensor) -> None:
+        previous = self.window[-1].inv_depth.numpy() if self.window else None
+        rho0 = self.depth.initial_inv_depth(frame_index, grey, self.grid_shape, previous)
+        kf = _Keyframe(frame_index, grey, cam_from_world, torch.as_tensor(rho0, dtype=torch.float64))
+        self.window.append(kf)
+        self._n_keyframes += 1
+        self.frame_refs.append((frame_index, np.eye(4)))
+        self._last_pose = cam_from_world
+        if len(self.window) > self.config.window:
+            old = self.window.pop(0)
+            self.keyframe_poses[old.frame_index] = old.cam_from_world.numpy()
+            self.edges = {k: e for k, e in self.edges.items() if old.frame_index not in k}
+
+    def _window_edges(self) -> list[tuple[int, int]]:
+        """Index pairs (a, b) into the window, both directions, |a - b| <= edge_radius."""
+        n, r = len(self.window), self.config.edge_radius
+        return [(a, b) for a in range(n) for b in range(n) if a != b and abs(a - b) <= r]
+
+    def _optimise_new_keyframe(self) -> None:
+        n_kf = self._n_keyframes
+        warm = self.config.warmup_keyframes
+        if n_kf < warm:
+            return  # the initial graph is optimised once it has enough keyframes
+        rounds = self.config.flow_rounds
+        if n_kf == warm:
+            rounds = max(rounds, self.config.warmup_iterations // self.config.ba_iterations)
+        history = []
+        for round_index in range(rounds):
+            residual = self._flow_and_ba(refresh_all=(n_kf == warm and round_index == 0))
+            history.append(residual)
+        self.residual_flow_px.append(history)
+        newest = self.window[-1]
+        self._last_pose = newest.cam_from_world
+
+    def _flow_and_ba(self, refresh_all: bool) -> float:
+        """One round: (re)measure edges with the current induced flow, then BA."""
+        pairs = self._window_edges()
+        poses = torch.stack([kf.cam_from_world for kf in self.window])
+        rho = torch.stack([kf.inv_depth for kf in self.window])
+        newest = len(self.window) - 1
+        residual_flow, count = 0.0, 0
+        for a, b in pairs:
+            key = (self.window[a].frame_index, self.window[b].frame_index)
+            if key in self.edges and not (refresh_all or self.config.refresh_old_edges or newest in (a, b)):
+                continue
+            ii, jj = torch.tensor([a]), torch.tensor([b])
+            induced = reproject(poses, rho, self.intrinsics, ii, jj).coords[0]
+            edge = self._measure(self.window[a].grey, self.window[b].grey, poses, rho, ii, jj, key)
+            self.edges[key] = edge
+            w = edge.weight[:, 0]
+            residual_flow += float((torch.linalg.norm(edge.target - induced, dim=-1) * w).sum() / w.sum().clamp_min(1e-9))
+            count += 1
+        self._check_confident(torch.cat([self.edges[(self.window[a].frame_index, self.window[b].frame_index)].weight
+                                         for a, b in pairs if newest in (a, b)]), "newest keyframe's edges")
+        ii = torch.tensor([a for a, _ in pairs])
+        jj = torch.tensor([b for _, b in pairs])
+        keys = [(self.window[a].frame_index, self.window[b].frame_index) for a, b in pairs]
+        target = torch.stack([self.edges[k].target for k in keys])
+        weight = torch.stack([self.edges[k].weight for k in keys])
+        fixed = torch.zeros(len(self.window), dtype=torch.bool)
+        fixed[: 2 if len(self.window) >= self.config.window else 1] = True
+        prior = self.depth.prior([kf.frame_index for kf in self.window])
+        result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, target, weight, fixed,
+                               self.config.ba_iterations, self.config.ba, depth_prior=prior)
+        self._check_finite(result.cam_from_world, result.residual_px)
+        for k, kf in enumerate(self.window):
+            kf.cam_from_world = result.cam_from_world[k]
+            kf.inv_depth = result.inv_depth[k]
+        return residual_flow / max(count, 1) * self.config.grid_factor
+
+    # ------------------------------------------------------------------ measurement
+
+    def _measure(self, grey_i, grey_j, poses, rho, ii, jj, edge_frames) -> _Edge:
+        """Induced flow at full resolution -> flow model -> targets on the grid."""
+        f = self.config.grid_factor
+        induced = reproject(poses, rho, self.intrinsics, ii, jj).coords[0].reshape(*self.grid_shape, 2)
+        induced_full = cv2.resize(((induced + 0.5) * f - 0.5).numpy().astype(np.float32),
+                                  (self.width, self.height), interpolation=cv2.INTER_LINEAR)
+        prediction = self.flow.predict(grey_i, grey_j, induced_full, edge_frames)
+        target, conf = pool_to_grid(prediction, f)
+        target_t = torch.as_tensor(target, dtype=torch.float64).reshape(-1, 2)
+        conf_t = torch.as_tensor(conf, dtype=torch.float64).reshape(-1, 1).expand(-1, 2).contiguous()
+        return _Edge(target_t, conf_t)
+
+    def _check_confident(self, weight: torch.Tensor, what: str) -> None:
+        fraction = float((weight[..., 0] > self.config.min_confidence).double().mean())
+        if fraction < self.config.min_confident_fraction:
+            raise TrackingLost(f"only {fraction:.1%} confident correspondences on the {what}")
+
+    def _check_finite(self, poses: torch.Tensor, residual_px: float) -> None:
+        if not torch.isfinite(poses).all():
+            raise TrackingLost("bundle adjustment produced non-finite poses")
+        if not np.isfinite(residual_px) or residual_px > self.config.max_residual_px:
+            raise TrackingLost(f"bundle adjustment diverged (residual {residual_px:.2f} px on the grid)")
+
+    # ------------------------------------------------------------------ output
+
+    def trajectory(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 4, 4) world_from_cam for every frame tracked, and the (N,) valid mask."""
+        final = dict(self.keyframe_poses)
+        for kf in self.window:
+            final[kf.frame_index] = kf.cam_from_world.numpy()
+        poses, valid = [], []
+        last = np.eye(4)
+        for kf_index, cam_from_kf in self.frame_refs:
+            if kf_index < 0:
+                poses.append(last)
+                valid.append(False)
+                continue
+            cam_from_world = cam_from_kf @ final[kf_index]
+            last = np.linalg.inv(cam_from_world)
+            poses.append(last)
+            valid.append(True)
+        return np.stack(poses), np.asarray(valid, bool)
+
+    def keyframe_depths(self) -> dict[int, np.ndarray]:
+        """Depth maps (metres at the method's scale) of the keyframes still in the window."""
+        return {kf.frame_index: (1.0 / kf.inv_depth).numpy().astype(np.float32) for kf in self.window}

@@ -1,0 +1,167 @@
+"""Flow models for the VO engine: given an edge's induced flow, predict the target.
+
+The engine asks a flow model, for an edge i -> j, to refine the correspondences induced
+by the current poses and depths: ``p*_ij = refine(p + induced)`` and a confidence in
+[0, 1] per coordinate (the paper: "any flow model can in principle be used").
+
+- :class:`DisFlow`: classical dense flow (OpenCV DIS) on image j warped into i by the
+  induced flow, so only the residual motion is estimated; confidence from
+  forward-backward consistency and image texture.
+- :class:`OracleFlow`: ground-truth correspondences plus controlled noise, from the
+  synthetic generator's exact depth and poses. An ORACLE: it uses ground truth and is
+  named so in every result it produces.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+FULL_RES = "full"
+
+
+@dataclass(frozen=True)
+class FlowPrediction:
+    """Targets and confidences on the full-resolution pixel grid of image i."""
+
+    target_px: np.ndarray  # (H, W, 2) float32: where each pixel of i lands in j
+    confidence: np.ndarray  # (H, W) float32 in [0, 1]
+
+
+class FlowModel(ABC):
+    """Interface of the engine's flow step; stateless across sequences."""
+
+    name: str = ""
+    is_oracle: bool = False  # True: uses ground truth; results must say so
+
+    @abstractmethod
+    def predict(
+        self, image_i: np.ndarray, image_j: np.ndarray, induced_px: np.ndarray, edge: tuple[int, int]
+    ) -> FlowPrediction:
+        """Refine ``induced_px`` ((H, W, 2) coordinates in j of every pixel of i).
+
+        Args:
+            image_i, image_j: (H, W) float32 grey images in [0, 1].
+            edge: (frame index of i, frame index of j), for oracles that look up truth.
+        """
+
+
+def _grey(image: np.ndarray) -> np.ndarray:
+    if image.ndim == 3:
+        image = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
+    return image.astype(np.float32) / (255.0 if image.dtype == np.uint8 else 1.0)
+
+
+def to_grey(image: np.ndarray) -> np.ndarray:
+    """(H, W[, 3]) uint8/float image -> (H, W) float32 grey in [0, 1]."""
+    return _grey(image)
+
+
+def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """Bilinear sample of an (H, W[, C]) field at (H, W, 2) pixel coordinates (edge clamp)."""
+    return cv2.remap(
+        field, coords[..., 0].astype(np.float32), coords[..., 1].astype(np.float32),
+        cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE,
+    )
+
+
+@dataclass(frozen=True)
+class DisFlowConfig:
+    preset: str = "medium"  # OpenCV DIS preset: ultrafast | fast | medium
+    fb_sigma_px: float = 1.0  # forward-backward error at which confidence drops to 1/e
+    texture_tau: float = 0.01  # grey-gradient magnitude at which texture confidence is 1/2
+    border_px: int = 4  # targets this close to (or outside) j's border get zero confidence
+
+
+class DisFlow(FlowModel):
+    """Classical flow: DIS on (i, j warped by the induced flow), residual composed back."""
+
+    name = "dis"
+
+    _PRESETS = {
+        "ultrafast": cv2.DISOPTICAL_FLOW_PRESET_ULTRAFAST,
+        "fast": cv2.DISOPTICAL_FLOW_PRESET_FAST,
+        "medium": cv2.DISOPTICAL_FLOW_PRESET_MEDIUM,
+    }
+
+    def __init__(self, config: DisFlowConfig = DisFlowConfig()) -> None:
+        if config.preset not in self._PRESETS:
+            raise ValueError(f"DIS preset must be one of {sorted(self._PRESETS)}, got {config.preset!r}")
+        self.config = config
+        self._dis = cv2.DISOpticalFlow_create(self._PRESETS[config.preset])
+
+    def _flow(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a8 = np.clip(a * 255.0, 0, 255).astype(np.uint8)
+        b8 = np.clip(b * 255.0, 0, 255).astype(np.uint8)
+        return self._dis.calc(a8, b8, None)
+
+    def predict(self, image_i, image_j, induced_px, edge):
+        h, w = image_i.shape
+        warped_j = _sample(image_j, induced_px)  # j resampled onto i's grid
+        forward = self._flow(image_i, warped_j)  # residual motion on i's grid
+        backward = self._flow(warped_j, image_i)
+        grid = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1).astype(np.float32)
+        landing = grid + forward
+        fb_error = np.linalg.norm(forward + _sample(backward, landing), axis=-1)
+        target = _sample(induced_px.astype(np.float32), landing)  # compose: induced(p + residual)
+        gy, gx = np.gradient(cv2.GaussianBlur(image_i, (3, 3), 0))
+        texture = np.hypot(gx, gy)
+        texture_conf = texture**2 / (texture**2 + self.config.texture_tau**2)
+        conf = np.exp(-((fb_error / self.config.fb_sigma_px) ** 2)) * texture_conf
+        b = self.config.border_px
+        inside = (
+            (target[..., 0] >= b) & (target[..., 0] <= w - 1 - b)
+            & (target[..., 1] >= b) & (target[..., 1] <= h - 1 - b)
+        )
+        return FlowPrediction(target.astype(np.float32), (conf * inside).astype(np.float32))
+
+
+@dataclass(frozen=True)
+class OracleFlowConfig:
+    noise_px: float = 0.5  # Gaussian noise on every target coordinate
+    outlier_fraction: float = 0.0  # targets replaced by uniform random pixels
+    seed: int = 0
+
+
+class OracleFlow(FlowModel):
+    """ORACLE (ground truth): exact correspondences from GT depth and poses, plus noise.
+
+    ``truth(i, j)`` must return the (H, W, 2) true coordinates in frame j of frame i's
+    pixels and an (H, W) visibility mask; the synthetic sequences provide it.
+    """
+
+    name = "oracle"
+    is_oracle = True
+
+    def __init__(self, truth, config: OracleFlowConfig = OracleFlowConfig()) -> None:
+        self.truth = truth
+        self.config = config
+        self._rng = np.random.default_rng(config.seed)
+
+    def predict(self, image_i, image_j, induced_px, edge):
+        target, visible = self.truth(*edge)
+        h, w = visible.shape
+        noisy = target + self._rng.normal(scale=self.config.noise_px, size=target.shape)
+        if self.config.outlier_fraction > 0:
+            out = self._rng.random((h, w)) < self.config.outlier_fraction
+            noisy[out] = self._rng.uniform([0, 0], [w - 1, h - 1], size=(int(out.sum()), 2))
+        return FlowPrediction(noisy.astype(np.float32), visible.astype(np.float32))
+
+
+def pool_to_grid(prediction: FlowPrediction, factor: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Average full-resolution targets over factor x factor blocks, in grid coordinates.
+
+    Returns (h, w, 2) targets in the coarse grid's pixel coordinates and (h, w)
+    confidences, both weighted by the fine confidences. Grid pixel (u, v) is the centre
+    of its block: fine coordinate x maps to (x + 0.5) / factor - 0.5.
+    """
+    h, w = prediction.confidence.shape
+    hc, wc = h // factor, w // factor
+    conf = prediction.confidence[: hc * factor, : wc * factor].reshape(hc, factor, wc, factor)
+    tgt = prediction.target_px[: hc * factor, : wc * factor].reshape(hc, factor, wc, factor, 2)
+    weight = conf.sum(axis=(1, 3))
+    mean = (tgt * conf[..., None]).sum(axis=(1, 3)) / np.maximum(weight, 1e-9)[..., None]
+    return (mean + 0.5) / factor - 0.5, conf.mean(axis=(1, 3))
