@@ -102,7 +102,9 @@ def parse_dotlist(items: Sequence[str]) -> dict[str, Any]:
         for part in parts[:-1]:
             child = node.setdefault(part, {})
             if not isinstance(child, dict):
-                raise ConfigError(f"override {item!r} conflicts with an earlier override of {part!r}")
+                raise ConfigError(
+                    f"override {item!r} conflicts with an earlier override of {part!r}"
+                )
             node = child
         node[parts[-1]] = value
     return out
@@ -161,7 +163,9 @@ def _coerce(value: Any, hint: Any, where: str) -> Any:
                 return _coerce(value, arg, where)
             except ConfigError as exc:
                 errors.append(str(exc))
-        raise ConfigError(errors[0] if len(errors) == 1 else f"{where}: {value!r} matches none of {hint}")
+        if len(errors) == 1:
+            raise ConfigError(errors[0])
+        raise ConfigError(f"{where}: {value!r} matches none of {hint}")
     if origin is typing.Literal:
         if value not in args:
             raise ConfigError(f"{where}: {value!r} is not one of {', '.join(map(repr, args))}")
@@ -174,7 +178,8 @@ def _coerce(value: Any, hint: Any, where: str) -> Any:
         if origin is tuple and args and args[-1] is not Ellipsis:
             if len(args) != len(value):
                 raise ConfigError(f"{where}: expected {len(args)} values, got {len(value)}")
-            return tuple(_coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(args, value)))
+            pairs = enumerate(zip(args, value))
+            return tuple(_coerce(v, a, f"{where}[{i}]") for i, (a, v) in pairs)
         item = args[0] if args else Any
         return tuple(_coerce(v, item, f"{where}[{i}]") for i, v in enumerate(value))
     if origin in (dict, Mapping) or hint in (dict, Mapping):
@@ -237,7 +242,9 @@ def import_target(target: str) -> Any:
     """
     module_name, sep, attr = target.rpartition(":")
     if not sep or not module_name or not attr:
-        raise ConfigError(f"plugin target {target!r} must look like 'module:Class' or 'file.py:Class'")
+        raise ConfigError(
+            f"plugin target {target!r} must look like 'module:Class' or 'file.py:Class'"
+        )
     if module_name.endswith(".py"):
         path = Path(module_name).resolve()
         if not path.is_file():

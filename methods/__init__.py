@@ -1,5 +1,57 @@
-"""Method plugins, one file each, registered by key (loaded lazily)."""
+"""Method plugins, one file each, registered by key (loaded lazily).
+
+A method is found, in this order, as: a key of ``METHODS`` below; a ``"module:Class"``
+or ``"path/to/file.py:Class"`` target; or an entry point of an installed package in the
+group ``romeo_harness.methods``. Listing never imports a plugin's module.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import entry_points
 
 from harness.registry import Registry
 
-METHODS = Registry("method", {})
+ENTRY_POINT_GROUP = "romeo_harness.methods"
+
+METHODS = Registry(
+    "method",
+    {
+        "constant_velocity": "methods.constant_velocity:ConstantVelocity",
+        "external": "methods.external:External",
+        "gt_noisy": "methods.gt_noisy:GtNoisy",
+        "precomputed": "methods.precomputed:Precomputed",
+    },
+)
+
+
+def _entry_points() -> dict[str, object]:
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def method_names() -> list[str]:
+    """Built-in keys plus the names installed packages register as entry points."""
+    return sorted(set(METHODS.names()) | set(_entry_points()))
+
+
+def method_class(name: str) -> type:
+    """The VOMethod subclass for a key, target string or entry-point name.
+
+    Raises:
+        RegistryError: unknown name (with suggestions); ConfigError: bad target.
+    """
+    from harness.config import import_target
+    from methods.base import MethodError, VOMethod
+
+    if ":" in name:
+        cls = import_target(name)
+    elif name in METHODS.names():
+        cls = METHODS.get(name)
+    elif name in (eps := _entry_points()):
+        cls = eps[name].load()
+    else:
+        cls = METHODS.get(name)  # raises with close matches
+    if not (isinstance(cls, type) and issubclass(cls, VOMethod)):
+        raise MethodError(f"method {name!r} resolves to {cls!r}, which is not a VOMethod subclass")
+    if not hasattr(cls, "Config"):
+        raise MethodError(f"method {name!r} ({cls.__qualname__}) has no Config dataclass")
+    return cls
