@@ -1,4 +1,4 @@
-"""The worked example of docs/add-a-method.md: the documented code is the file we run."""
+"""The worked example of README.md ("Add a method plugin"): the documented code is the file we run."""
 
 from __future__ import annotations
 
@@ -13,15 +13,15 @@ from harness.cli import main
 from tests.helpers_sequences import TINY_TUM, write_tum_layout
 
 REPO = Path(__file__).resolve().parents[2]
-EXAMPLE = REPO / "docs" / "examples" / "static_camera.py"
-TARGET = "docs/examples/static_camera.py:StaticCamera"
+EXAMPLE = REPO / "methods" / "examples" / "static_camera.py"
+TARGET = "methods/examples/static_camera.py:StaticCamera"
 
 
 def test_documented_code_is_the_example_file() -> None:
-    doc = (REPO / "docs" / "add-a-method.md").read_text()
-    pattern = r"```python\n# docs/examples/static_camera.py[^\n]*\n(.*?)```"
+    doc = (REPO / "README.md").read_text()
+    pattern = r"```python\n# methods/examples/static_camera.py[^\n]*\n(.*?)```"
     block = re.search(pattern, doc, re.S).group(1)
-    assert block in EXAMPLE.read_text(), "add-a-method.md and examples/static_camera.py differ"
+    assert block in EXAMPLE.read_text(), "README.md and methods/examples/static_camera.py differ"
 
 
 def test_example_runs_through_the_cli(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

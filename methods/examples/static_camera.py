@@ -1,6 +1,6 @@
 """Example method plugin: assumes the camera never moves (a sanity floor for tables).
 
-It is the worked example of docs/add-a-method.md; tests/methods/test_example_plugin.py
+It is the worked example of README.md ("Add a method plugin"); tests/methods/test_example_plugin.py
 runs exactly this file through the runner, so the example cannot rot.
 """
 
