@@ -17,6 +17,7 @@ METHODS = Registry(
     "method",
     {
         "constant_velocity": "methods.constant_velocity:ConstantVelocity",
+        "droid_vo": "methods.droid_vo:DroidVO",
         "external": "methods.external:External",
         "gt_noisy": "methods.gt_noisy:GtNoisy",
         "precomputed": "methods.precomputed:Precomputed",

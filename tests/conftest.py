@@ -34,6 +34,14 @@ def real_data() -> Path:
     return root
 
 
+@pytest.fixture(scope="session")
+def tiny_suite(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The tiny synthetic suite in the six native layouts, generated once per test session."""
+    from datasets.synthetic.suite import generate_suite
+
+    return generate_suite("tiny", tmp_path_factory.mktemp("tiny_suite"), seed=0)
+
+
 def random_trajectory(rng: np.random.Generator, n: int = 200, dt_s: float = 0.1) -> Trajectory:
     """A smooth 3D random walk with rotating cameras: non-degenerate for every alignment."""
     steps = rng.normal(size=(n, 3)) * 0.05 + np.array([0.1, 0.02, 0.01])

@@ -52,6 +52,7 @@ class EngineConfig:
     min_confident_fraction: float = 0.05  # fewer confident pixels on the newest edges: lost
     max_residual_px: float = 8.0  # weighted RMS residual on the grid above this: lost
     refresh_old_edges: bool = False  # re-run the flow model on edges of older keyframes
+    flow_converged_px: float = 0.3  # mean residual flow below which later rounds reuse targets
     ba: BAConfig = field(default_factory=BAConfig)
 
 
@@ -113,7 +114,11 @@ class VOEngine:
         self.edges: dict[tuple[int, int], _Edge] = {}  # keyed by keyframe frame indices
         self.keyframe_poses: dict[int, np.ndarray] = {}  # frame index -> cam_from_world
         self.frame_refs: list[tuple[int, np.ndarray]] = []  # per frame: (keyframe, cam_from_kf)
+        # Non-keyframes seen before the initial graph exists were tracked against constant
+        # depth; their images are kept (bounded by the warm-up) to re-track them after it.
+        self._warmup_frames: list[tuple[int, int, np.ndarray]] = []  # (position, frame, grey)
         self.lost_at: int | None = None
+        self.lost_reason = ""
         self.residual_flow_px: list[list[float]] = []  # per keyframe, per flow round
         self._n_keyframes = 0
         self._last_pose = torch.eye(4, dtype=torch.float64)
@@ -130,6 +135,7 @@ class VOEngine:
         except TrackingLost as exc:
             logger.info("tracking lost at frame %d: %s", frame_index, exc)
             self.lost_at = frame_index
+            self.lost_reason = str(exc)
             self.frame_refs.append((-1, np.eye(4)))
 
     def _track(self, frame_index: int, grey: np.ndarray) -> None:
@@ -139,14 +145,18 @@ class VOEngine:
         kf = self.window[-1]
         pose, mean_flow = self._track_against(kf, frame_index, grey)
         if mean_flow < self.config.keyframe_min_flow_px:
+            if self._n_keyframes < self.config.warmup_keyframes:
+                self._warmup_frames.append((len(self.frame_refs), frame_index, grey))
             self._store_relative(frame_index, kf, pose)
             return
         self._add_keyframe(frame_index, grey, pose)
         self._optimise_new_keyframe()
 
-    def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray) -> tuple[torch.Tensor, float]:
+    def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray,
+                       start: torch.Tensor | None = None) -> tuple[torch.Tensor, float]:
         """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
-        start = self._last_pose.clone()  # identity motion from the previous frame
+        if start is None:
+            start = self._last_pose.clone()  # identity motion from the previous frame
         poses = torch.stack([kf.cam_from_world, start])
         rho = torch.stack([kf.inv_depth, kf.inv_depth])
         ii, jj = torch.tensor([0]), torch.tensor([1])
@@ -197,34 +207,57 @@ class VOEngine:
         rounds = self.config.flow_rounds
         if n_kf == warm:
             rounds = max(rounds, self.config.warmup_iterations // self.config.ba_iterations)
-        history = []
+        history: list[float] = []
+        measure = True
         for round_index in range(rounds):
-            residual = self._flow_and_ba(refresh_all=(n_kf == warm and round_index == 0))
+            residual = self._flow_and_ba(refresh_all=(n_kf == warm and round_index == 0), measure=measure)
             history.append(residual)
+            # A classical flow's answer stops changing once the induced flow is right.
+            measure = measure and residual > self.config.flow_converged_px
         self.residual_flow_px.append(history)
         newest = self.window[-1]
         self._last_pose = newest.cam_from_world
+        if n_kf == warm:
+            self._retrack_warmup_frames()
 
-    def _flow_and_ba(self, refresh_all: bool) -> float:
-        """One round: (re)measure edges with the current induced flow, then BA."""
+    def _retrack_warmup_frames(self) -> None:
+        """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""
+        by_index = {kf.frame_index: kf for kf in self.window}
+        for position, frame_index, grey in self._warmup_frames:
+            kf_index, cam_from_kf = self.frame_refs[position]
+            kf = by_index.get(kf_index)
+            if kf is None:
+                continue
+            start = torch.as_tensor(cam_from_kf) @ kf.cam_from_world
+            pose, _ = self._track_against(kf, frame_index, grey, start=start)
+            self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
+        self._warmup_frames = []
+        self._last_pose = self.window[-1].cam_from_world
+
+    def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> float:
+        """One round: (re)measure edges with the current induced flow, then BA.
+
+        With ``measure`` False the edges keep their targets and only the BA runs. Returns
+        the confidence-weighted mean residual flow |target - induced| (working-resolution
+        pixels) on the newest keyframe's edges before this round's BA (the paper's Fig. 3).
+        """
         pairs = self._window_edges()
         poses = torch.stack([kf.cam_from_world for kf in self.window])
         rho = torch.stack([kf.inv_depth for kf in self.window])
         newest = len(self.window) - 1
-        residual_flow, count = 0.0, 0
+        residuals = []
         for a, b in pairs:
             key = (self.window[a].frame_index, self.window[b].frame_index)
-            if key in self.edges and not (refresh_all or self.config.refresh_old_edges or newest in (a, b)):
-                continue
-            ii, jj = torch.tensor([a]), torch.tensor([b])
-            induced = reproject(poses, rho, self.intrinsics, ii, jj).coords[0]
-            edge = self._measure(self.window[a].grey, self.window[b].grey, poses, rho, ii, jj, key)
-            self.edges[key] = edge
-            w = edge.weight[:, 0]
-            residual_flow += float((torch.linalg.norm(edge.target - induced, dim=-1) * w).sum() / w.sum().clamp_min(1e-9))
-            count += 1
-        self._check_confident(torch.cat([self.edges[(self.window[a].frame_index, self.window[b].frame_index)].weight
-                                         for a, b in pairs if newest in (a, b)]), "newest keyframe's edges")
+            fresh = refresh_all or self.config.refresh_old_edges or newest in (a, b)
+            if key not in self.edges or (measure and fresh):
+                ii, jj = torch.tensor([a]), torch.tensor([b])
+                self.edges[key] = self._measure(self.window[a].grey, self.window[b].grey, poses, rho, ii, jj, key)
+            if newest in (a, b):
+                residuals.append(self._residual_flow(poses, rho, a, b, self.edges[key]))
+        newest_weights = [self.edges[(self.window[a].frame_index, self.window[b].frame_index)].weight
+                          for a, b in pairs if newest in (a, b)]
+        self._check_confident(torch.cat(newest_weights), "newest keyframe's edges")
+        residual_flow = float(np.mean(residuals)) * self.config.grid_factor
         ii = torch.tensor([a for a, _ in pairs])
         jj = torch.tensor([b for _, b in pairs])
         keys = [(self.window[a].frame_index, self.window[b].frame_index) for a, b in pairs]
@@ -239,7 +272,12 @@ class VOEngine:
         for k, kf in enumerate(self.window):
             kf.cam_from_world = result.cam_from_world[k]
             kf.inv_depth = result.inv_depth[k]
-        return residual_flow / max(count, 1) * self.config.grid_factor
+        return residual_flow
+
+    def _residual_flow(self, poses, rho, a: int, b: int, edge: _Edge) -> float:
+        induced = reproject(poses, rho, self.intrinsics, torch.tensor([a]), torch.tensor([b])).coords[0]
+        w = edge.weight[:, 0]
+        return float((torch.linalg.norm(edge.target - induced, dim=-1) * w).sum() / w.sum().clamp_min(1e-9))
 
     # ------------------------------------------------------------------ measurement
 

@@ -1,5 +1,8 @@
 """One contract test for every registered method, run through the runner (lm-eval BaseTasks).
 
+Every method runs on the same tiny rendered synthetic sequence (the TUM-layout one of the
+tiny suite), read through the real TUM adapter, so a VO method sees geometry it can track.
+
 Methods that need something this machine lacks raise MethodUnavailable when built and
 are skipped with its message. `precomputed` gets a generated folder and `external` a
 tiny Python program shipped beside this test.
@@ -20,13 +23,17 @@ from harness.runner import execute_job
 from harness.store import read_estimate_trajectory
 from methods import METHODS, method_class
 from methods.base import MethodUnavailable
-from tests.helpers_sequences import MemoryDataset, job_for
+from datasets import DATASETS
+from tests.helpers_sequences import job_for
+
+DATASET = "tum_rgbd"
+SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
 
 EXTERNAL_VO = Path(__file__).with_name("tiny_external_vo.py")
 
 
 def _precomputed(tmp_path: Path, seq) -> dict:
-    write_tum(tmp_path / "pre" / "memory" / seq.name / "trajectory.txt", seq.gt)
+    write_tum(tmp_path / "pre" / DATASET / seq.name / "trajectory.txt", seq.gt)
     return {"root": str(tmp_path / "pre")}
 
 
@@ -39,11 +46,13 @@ SETUP: dict[str, Callable[[Path, object], dict]] = {"precomputed": _precomputed,
 
 
 @pytest.mark.parametrize("name", METHODS.names())
-def test_method_contract(name: str, tmp_path: Path) -> None:
-    seq = MemoryDataset("unused").load("tiny")
+def test_method_contract(name: str, tmp_path: Path, tiny_suite: dict[str, Path]) -> None:
+    root = tiny_suite[DATASET]
+    seq = DATASETS.get(DATASET)(root).load(SEQUENCE)
     conf = SETUP.get(name, lambda *_: {})(tmp_path, seq)
     try:
-        result = execute_job(job_for(tmp_path / "record", name, conf))
+        job = job_for(tmp_path / "record", name, conf, dataset=DATASET, root=root, sequence=SEQUENCE)
+        result = execute_job(job)
     except MethodUnavailable as exc:
         pytest.skip(f"{name}: {exc}")
     assert result.state == "ok", result.message

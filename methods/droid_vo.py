@@ -1,0 +1,133 @@
+"""DROID-VO: the dense VO engine with constant depth initialisation and no priors.
+
+This is the paper's "no depth prior" row: DROID-SLAM's front end (keyframe window,
+6 flow steps x 2 Gauss-Newton iterations per new keyframe, pose-only BA for the other
+frames) with a pluggable flow model. Without a prior its scale is arbitrary, so its ATE
+(SE(3)-aligned) is dominated by scale while its RTE (Sim(3)) measures the shape.
+
+Flow models: ``dis`` (classical, OpenCV DIS refining the induced flow) and ``oracle``
+(ground-truth correspondences plus noise: an ORACLE that reads GT depth and poses; a run
+with it says so in its metadata and is never a result about a flow model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from datasets.base import Frame
+from harness.alignment import interpolate_poses
+from harness.camera import Camera
+from harness.trajectory import Trajectory
+from methods.base import Estimate, MethodError, RunStatus, SequenceInfo, VOMethod
+from methods.vo.engine import EngineConfig, VOEngine
+from methods.vo.flow import DisFlow, DisFlowConfig, FlowModel, OracleFlow, OracleFlowConfig
+
+
+@dataclass(frozen=True)
+class FlowConfig:
+    model: str = "dis"  # dis | oracle (ORACLE: ground truth + noise)
+    dis: DisFlowConfig = field(default_factory=lambda: DisFlowConfig(preset="fast"))
+    oracle: OracleFlowConfig = field(default_factory=OracleFlowConfig)
+
+
+class GroundTruthCorrespondences:
+    """ORACLE: where frame i's pixels land in frame j, from GT depth of i and GT poses.
+
+    A pixel is visible when it projects in front of camera j, inside the image, and (when
+    frame j's depth is known) not behind the surface j sees there (occlusion, 5 %).
+    """
+
+    def __init__(self, camera: Camera, gt: Trajectory, stamps_s: dict[int, float],
+                 depth_m: dict[int, np.ndarray], height: int, width: int) -> None:
+        self.camera, self.gt, self.stamps_s, self.depth_m = camera, gt, stamps_s, depth_m
+        self.height, self.width = height, width
+        v, u = np.mgrid[0:height, 0:width].astype(np.float64)
+        self._rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones_like(u)], -1)
+
+    def __call__(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray]:
+        depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)
+        poses = interpolate_poses(self.gt, np.array([self.stamps_s[i], self.stamps_s[j]])).world_from_cam
+        cam_j_from_cam_i = np.linalg.inv(poses[1]) @ poses[0]
+        points = self._rays * depth_i[..., None]
+        in_j = points @ cam_j_from_cam_i[:3, :3].T + cam_j_from_cam_i[:3, 3]
+        z = in_j[..., 2]
+        z_safe = np.where(z > 1e-6, z, 1.0)
+        u = self.camera.fx * in_j[..., 0] / z_safe + self.camera.cx
+        v = self.camera.fy * in_j[..., 1] / z_safe + self.camera.cy
+        visible = (depth_i > 0) & (z > 1e-6) & (u >= 0) & (u <= self.width - 1) & (v >= 0) & (v <= self.height - 1)
+        depth_j = self.depth_m.get(j)
+        if depth_j is not None:
+            ui = np.clip(np.round(u).astype(int), 0, self.width - 1)
+            vi = np.clip(np.round(v).astype(int), 0, self.height - 1)
+            seen = depth_j[vi, ui]
+            visible &= (seen <= 0) | (z <= seen * 1.05)
+        return np.stack([u, v], -1).astype(np.float32), visible
+
+
+class DroidVO(VOMethod):
+    """The engine with constant initial depth and no depth prior (DROID-VO)."""
+
+    version = 1
+    is_metric = False
+
+    @dataclass(frozen=True)
+    class Config:
+        flow: FlowConfig = field(default_factory=FlowConfig)
+        engine: EngineConfig = field(default_factory=EngineConfig)
+
+    def __init__(self, conf, device: str = "cpu") -> None:
+        super().__init__(conf, device)
+        if conf.flow.model not in ("dis", "oracle"):
+            raise MethodError(f"flow.model must be 'dis' or 'oracle', got {conf.flow.model!r}")
+        self.uses_ground_truth = conf.flow.model == "oracle"
+
+    def start(self, camera: Camera, info: SequenceInfo) -> None:
+        self._stamps: dict[int, float] = {}
+        self._depth: dict[int, np.ndarray] = {}
+        self._info = info
+        flow: FlowModel
+        if self.conf.flow.model == "oracle":
+            if info.gt is None:
+                raise MethodError(f"the oracle flow needs ground truth; {info.dataset}/{info.name} has none")
+            f = self.conf.engine.grid_factor
+            h, w = (camera.height // f) * f, (camera.width // f) * f
+            truth = GroundTruthCorrespondences(camera, info.gt, self._stamps, self._depth, h, w)
+            flow = OracleFlow(truth, self.conf.flow.oracle)
+        else:
+            flow = DisFlow(self.conf.flow.dis)
+        self._engine = VOEngine(camera, flow, self.conf.engine)
+        self._frame_stamps: list[float] = []
+
+    def track(self, frame: Frame) -> None:
+        self._frame_stamps.append(frame.timestamp_s)
+        if self.uses_ground_truth:
+            if frame.depth_m is None:
+                raise MethodError(f"the oracle flow needs GT depth; frame {frame.index} has none")
+            self._stamps[frame.index] = frame.timestamp_s
+            self._depth[frame.index] = frame.depth_m
+            self._forget_old_frames()
+        self._engine.track(frame.index, frame.image)
+
+    def _forget_old_frames(self) -> None:
+        """Keep oracle depth only for frames the engine can still reference (bounded memory)."""
+        window = self._engine.window
+        oldest = window[0].frame_index if window else 0
+        for index in [k for k in self._depth if k < oldest]:
+            del self._depth[index]
+
+    def finish(self) -> Estimate:
+        poses, valid = self._engine.trajectory()
+        traj = Trajectory(np.asarray(self._frame_stamps), poses, valid)
+        lost = self._engine.lost_at
+        status = RunStatus() if lost is None else RunStatus.lost(lost, self._engine.lost_reason)
+        history = self._engine.residual_flow_px
+        rounds = max((len(h) for h in history), default=0)
+        residual = np.full((len(history), rounds), np.nan)
+        for k, h in enumerate(history):
+            residual[k, : len(h)] = h
+        diagnostics = {"residual_flow_px": residual}
+        if self.uses_ground_truth:
+            diagnostics["oracle_flow"] = np.array([1])
+        return Estimate(traj, status, keyframe_depths=self._engine.keyframe_depths(), diagnostics=diagnostics)
