@@ -3,7 +3,7 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
 
-.PHONY: setup test test-slow table-vo bench-metrics clean-venv
+.PHONY: setup test test-slow table-vo synth regress regress-update bench-metrics clean-venv
 
 setup: $(STAMP)
 
@@ -24,6 +24,24 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
+
+# The main job: run (or resume) the VO experiment on the embedded synthetic suite and
+# write its per-sequence table. The suite is generated on first use (outputs/).
+table-vo: $(STAMP)
+	$(PY) -m harness run-experiment configs/experiments/vo_synthetic.yaml --jobs 2 \
+	    --summary reports/vo/synthetic_bench.md
+	@echo "table: reports/vo/synthetic_bench.md"
+
+synth: $(STAMP)
+	$(PY) -m harness synth --variant tiny --out outputs/synthetic
+	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
+
+# Regression gate on the tiny synthetic suite against configs/regress/baseline.yaml.
+regress: $(STAMP)
+	$(PY) -m harness regress --baseline configs/regress/baseline.yaml --jobs 2
+
+regress-update: $(STAMP)
+	$(PY) -m harness regress --update --baseline configs/regress/baseline.yaml --jobs 2
 
 bench-metrics: $(STAMP)
 	$(PY) -m harness.bench.metrics --out reports/bench/metrics.md

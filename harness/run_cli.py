@@ -123,6 +123,7 @@ def _add_run_experiment(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kill-grace", type=float,
                    help="seconds past a job's limit before its worker is killed")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--summary", help="also write the summary table, with provenance, as Markdown here")
     p.set_defaults(func=_run_experiment)
 
 
@@ -144,7 +145,12 @@ def _run_experiment(args: argparse.Namespace) -> int:
         counts[f"{r.outcome}/{r.state}"] = counts.get(f"{r.outcome}/{r.state}", 0) + 1
     tally = ", ".join(f"{v} {k}" for k, v in sorted(counts.items()))
     print(f"{conf.name}: {len(results)} jobs ({tally})")
-    print(format_summary(summary_table(conf, results), conf.metrics))
+    summary = summary_table(conf, results)
+    print(format_summary(summary, conf.metrics))
+    if args.summary:
+        from harness.report_summary import write_summary_markdown
+
+        write_summary_markdown(args.summary, conf, path, summary, tally)
     errors = [r for r in results if r.outcome == "error"]
     for r in errors:
         print(f"error: {r.key}: {r.message}")
