@@ -24,6 +24,7 @@ from datasets.preprocess import Preprocess
 from harness.camera import Camera
 from harness.config import build_config
 from harness.errors import HarnessError
+from harness.io import is_float
 from harness.trajectory import Trajectory
 
 logger = logging.getLogger(__name__)
@@ -238,21 +239,13 @@ def parse_floats(path: Path, number: int, tokens: list[str], expected: str) -> l
     try:
         values = [float(tok) for tok in tokens]
     except ValueError:
-        bad = next(t for t in tokens if not _is_float(t))
+        bad = next(t for t in tokens if not is_float(t))
         raise DatasetError(
             f"{path}:{number}: '{bad}' is not a number; expected '{expected}'"
         ) from None
     if not np.isfinite(values).all():
         raise DatasetError(f"{path}:{number}: NaN or infinite value; expected '{expected}'")
     return values
-
-
-def _is_float(token: str) -> bool:
-    try:
-        float(token)
-    except ValueError:
-        return False
-    return True
 
 
 def check_increasing(path: Path, stamps_s: np.ndarray, lines: list[int]) -> None:
@@ -264,12 +257,6 @@ def check_increasing(path: Path, stamps_s: np.ndarray, lines: list[int]) -> None
             f"{path}:{lines[i]}: timestamp {float(stamps_s[i])!r} does not increase after line "
             f"{lines[i - 1]} ({float(stamps_s[i - 1])!r}); frames must be listed in time order"
         )
-
-
-def ns_to_s(ns: np.ndarray) -> np.ndarray:
-    """Integer nanoseconds -> float64 seconds, split so the conversion adds no rounding."""
-    ns = np.asarray(ns, dtype=np.int64)
-    return (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
 
 
 def parse_ns(path: Path, number: int, token: str) -> int:

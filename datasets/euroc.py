@@ -27,15 +27,13 @@ from datasets.base import (
     FrameIndex,
     NativeLayoutAdapter,
     check_increasing,
-    ns_to_s,
     parse_ns,
     read_rows,
     require_file,
 )
 from harness.camera import Camera
-from harness.geometry import orthonormality_error
-from harness.io import read_euroc
-from harness.trajectory import ORTHONORMAL_TOL, Trajectory
+from harness.io import ns_to_seconds, read_euroc
+from harness.trajectory import Trajectory, first_bad_rotation
 
 _SHORT = re.compile(r"^(MH|V[12])_?(\d{2})$")  # "V101", "MH_01" -> "V1_01_*", "MH_01_*"
 
@@ -78,7 +76,7 @@ class EurocMav(NativeLayoutAdapter):
             ns.append(parse_ns(listing, number, tokens[0]))
             paths.append(self._cam_dir(seq_dir) / "data" / tokens[1])
             lines.append(number)
-        stamps = ns_to_s(np.asarray(ns, dtype=np.int64))
+        stamps = ns_to_seconds(np.asarray(ns, dtype=np.int64))
         check_increasing(listing, stamps, lines)
         return FrameIndex(listing, stamps, tuple(paths))
 
@@ -126,11 +124,10 @@ def _numbers(path: Path, data: dict, key: str, count: int) -> np.ndarray:
 def read_body_from_cam(path: Path) -> np.ndarray:
     """(4, 4) ``T_BS`` of a camera's sensor.yaml: maps camera points to the body frame."""
     body_from_cam = _numbers(path, read_sensor_yaml(path), "T_BS", 16).reshape(4, 4)
-    rot = body_from_cam[:3, :3]
-    if orthonormality_error(rot) > ORTHONORMAL_TOL or np.linalg.det(rot) <= 0 or not np.allclose(
-        body_from_cam[3], [0, 0, 0, 1]
-    ):
-        raise DatasetError(f"{path}: T_BS is not a rigid transform")
+    bad = first_bad_rotation(body_from_cam[None, :3, :3])
+    if bad is not None or not np.allclose(body_from_cam[3], [0, 0, 0, 1]):
+        why = bad[1] if bad else f"bottom row {body_from_cam[3]}"
+        raise DatasetError(f"{path}: T_BS is not a rigid transform ({why})")
     return body_from_cam
 
 

@@ -31,7 +31,6 @@ from datasets.base import (
     FrameIndex,
     NativeLayoutAdapter,
     check_increasing,
-    ns_to_s,
     parse_floats,
     parse_ns,
     read_rows,
@@ -40,7 +39,7 @@ from datasets.base import (
 )
 from harness.camera import Camera
 from harness.geometry import Sim3, matrix_from_quat_xyzw, se3_from_rt
-from harness.io import QUAT_NORM_TOL
+from harness.io import QUAT_NORM_TOL, ns_to_seconds
 from harness.trajectory import Trajectory
 
 logger = logging.getLogger(__name__)
@@ -91,7 +90,7 @@ class FourSeasons(NativeLayoutAdapter):
             ns.append(parse_ns(listing, number, tokens[0]))
             lines.append(number)
         # The ns column names the image file and matches GNSSPoses: use it, not the float one.
-        stamps = ns_to_s(np.asarray(ns, dtype=np.int64))
+        stamps = ns_to_seconds(np.asarray(ns, dtype=np.int64))
         check_increasing(listing, stamps, lines)
         images = seq_dir / "undistorted_images" / "cam0"
         return FrameIndex(listing, stamps, tuple(images / f"{n}.png" for n in ns))
@@ -201,6 +200,6 @@ def read_metric_gnss_poses(poses_path: Path, transformations_path: Path) -> Traj
         enu_from_cam[rows_with] = enu_from_slam(transforms, float(scale)).apply_to_poses(
             slam_from_cam[rows_with]
         )
-    stamps = ns_to_s(np.asarray(ns, dtype=np.int64))
+    stamps = ns_to_seconds(np.asarray(ns, dtype=np.int64))
     check_increasing(poses_path, stamps, lines)
     return Trajectory(stamps, enu_from_cam)

@@ -23,12 +23,11 @@ import numpy as np
 from harness.errors import FormatError, TrajectoryError
 from harness.geometry import (
     matrix_from_quat_xyzw,
-    orthonormality_error,
     quat_xyzw_from_matrix,
     se3_from_rt,
     wxyz_to_xyzw,
 )
-from harness.trajectory import ORTHONORMAL_TOL, Trajectory
+from harness.trajectory import Trajectory, first_bad_rotation
 
 FORMATS = ("tum", "kitti", "euroc")
 
@@ -69,7 +68,7 @@ def _tokens(line: str) -> list[str]:
 
 def _is_header(tokens: list[str]) -> bool:
     """A header line without '#': no token is a number (a malformed data line has some)."""
-    return not any(_is_float(tok) for tok in tokens)
+    return not any(is_float(tok) for tok in tokens)
 
 
 def _parse_table(
@@ -119,12 +118,12 @@ def _parse_rows(path: Path, numbers: list[int], lines: list[str], width: int, ex
         try:
             values[i] = [float(tok) for tok in tokens]
         except ValueError:
-            bad = next(tok for tok in tokens if not _is_float(tok))
+            bad = next(tok for tok in tokens if not is_float(tok))
             raise FormatError(path, number, f"'{bad}' is not a number; expected '{expected}'") from None
     return values
 
 
-def _is_float(token: str) -> bool:
+def is_float(token: str) -> bool:
     try:
         float(token)
     except ValueError:
@@ -279,17 +278,9 @@ def read_kitti(path: Path | str, times: Path | str | np.ndarray | None = None) -
 
 
 def _check_rotations(path: Path, rot: np.ndarray, lines: np.ndarray) -> None:
-    err = orthonormality_error(rot)
-    det = np.linalg.det(rot)
-    bad = np.flatnonzero((err > ORTHONORMAL_TOL) | (det <= 0))
-    if bad.size:
-        i = bad[0]
-        raise FormatError(
-            path,
-            lines[i],
-            f"rotation block is not a rotation (max |R^T R - I| = {err[i]:.2e}, "
-            f"det = {det[i]:.6f}; tolerance {ORTHONORMAL_TOL:g})",
-        )
+    bad = first_bad_rotation(rot)
+    if bad is not None:
+        raise FormatError(path, lines[bad[0]], f"rotation block is not a rotation ({bad[1]})")
 
 
 def write_kitti(path: Path | str, traj: Trajectory) -> None:
@@ -312,6 +303,12 @@ def _parse_ns(token: str) -> int:
         return int(round(float(token)))
 
 
+def ns_to_seconds(ns: np.ndarray) -> np.ndarray:
+    """Integer nanoseconds -> float64 seconds, split so the conversion rounds only once."""
+    ns = np.asarray(ns, dtype=np.int64)
+    return (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
+
+
 def read_euroc(path: Path | str, duplicates: str = "error") -> Trajectory:
     """Read EuRoC ground-truth CSV: ``ns, px, py, pz, qw, qx, qy, qz[, ...]``.
 
@@ -323,7 +320,7 @@ def read_euroc(path: Path | str, duplicates: str = "error") -> Trajectory:
     expected = "timestamp_ns, px, py, pz, qw, qx, qy, qz[, ...]"
     values, lines, rows = _parse_table(path, expected, (8, -1))
     ns = np.array([_parse_ns(_tokens(row)[0]) for row in rows], dtype=np.int64)
-    stamps = (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
+    stamps = ns_to_seconds(ns)
     keep = _check_stamps(path, stamps, lines, "stamps were divided by 1e9 already", duplicates)
     values, lines, stamps = values[keep], lines[keep], stamps[keep]
     rot = _rotations_from_quats(path, wxyz_to_xyzw(values[:, 4:8]), lines)

@@ -125,13 +125,18 @@ def check_poses(poses: np.ndarray) -> None:
     bad = np.flatnonzero(~bottom_ok)
     if bad.size:
         raise TrajectoryError(f"pose {bad[0]} has bottom row {poses[bad[0], 3]}, expected 0 0 0 1")
-    rot = poses[:, :3, :3]
+    bad = first_bad_rotation(poses[:, :3, :3])
+    if bad is not None:
+        i, why = bad
+        raise TrajectoryError(f"pose {i} rotation is not orthonormal with det +1 ({why})")
+
+
+def first_bad_rotation(rot: np.ndarray) -> tuple[int, str] | None:
+    """(index, reason) of the first (N, 3, 3) matrix that is not a rotation, or None."""
     err = orthonormality_error(rot)
     det = np.linalg.det(rot)
     bad = np.flatnonzero((err > ORTHONORMAL_TOL) | (det <= 0))
-    if bad.size:
-        i = bad[0]
-        raise TrajectoryError(
-            f"pose {i} rotation is not orthonormal with det +1 "
-            f"(max |R^T R - I| = {err[i]:.2e}, det = {det[i]:.6f}; tolerance {ORTHONORMAL_TOL:g})"
-        )
+    if not bad.size:
+        return None
+    i = int(bad[0])
+    return i, f"max |R^T R - I| = {err[i]:.2e}, det = {det[i]:.6f}; tolerance {ORTHONORMAL_TOL:g}"
