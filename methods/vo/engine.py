@@ -130,12 +130,14 @@ class VOEngine:
         if self.lost_at is not None:
             self.frame_refs.append((-1, np.eye(4)))
             return
+        n_before = len(self.frame_refs)
         try:
             self._track(frame_index, grey)
         except TrackingLost as exc:
             logger.info("tracking lost at frame %d: %s", frame_index, exc)
             self.lost_at = frame_index
             self.lost_reason = str(exc)
+            del self.frame_refs[n_before:]  # the frame may have been added as a keyframe
             self.frame_refs.append((-1, np.eye(4)))
 
     def _track(self, frame_index: int, grey: np.ndarray) -> None:

@@ -60,6 +60,11 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     return _grey(image)
 
 
+def _gradient_magnitude(image: np.ndarray) -> np.ndarray:
+    gy, gx = np.gradient(cv2.GaussianBlur(image, (3, 3), 0))
+    return np.hypot(gx, gy)
+
+
 def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
     """Bilinear sample of an (H, W[, C]) field at (H, W, 2) pixel coordinates (edge clamp)."""
     return cv2.remap(
@@ -72,7 +77,7 @@ def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
 class DisFlowConfig:
     preset: str = "medium"  # OpenCV DIS preset: ultrafast | fast | medium
     fb_sigma_px: float = 1.0  # forward-backward error at which confidence drops to 1/e
-    texture_tau: float = 0.01  # grey-gradient magnitude at which texture confidence is 1/2
+    texture_tau: float = 0.01  # grey-gradient magnitude (min of i and warped j) for confidence 1/2
     border_px: int = 4  # targets this close to (or outside) j's border get zero confidence
 
 
@@ -107,8 +112,8 @@ class DisFlow(FlowModel):
         landing = grid + forward
         fb_error = np.linalg.norm(forward + _sample(backward, landing), axis=-1)
         target = _sample(induced_px.astype(np.float32), landing)  # compose: induced(p + residual)
-        gy, gx = np.gradient(cv2.GaussianBlur(image_i, (3, 3), 0))
-        texture = np.hypot(gx, gy)
+        # Texture must exist on both sides: a blank or washed-out frame j matches anything.
+        texture = np.minimum(_gradient_magnitude(image_i), _gradient_magnitude(warped_j))
         texture_conf = texture**2 / (texture**2 + self.config.texture_tau**2)
         conf = np.exp(-((fb_error / self.config.fb_sigma_px) ** 2)) * texture_conf
         b = self.config.border_px
