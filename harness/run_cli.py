@@ -55,36 +55,16 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from harness.experiment import method_entry
-    from harness.runner import (
-        Job,
-        check_alignment,
-        dataset_key,
-        execute_job,
-        method_config_hash,
-        resolve_method_conf,
-    )
-    from harness.store import RunKey
+    from harness.runner import check_alignment, dataset_key, execute_job, single_job
 
     entry = method_entry(args.method, [d / "methods" for d in config_dirs()])
-    key = dataset_key(args.dataset)
-    raw = deep_merge(entry.conf_for(key), parse_dotlist(args.overrides))
-    conf = resolve_method_conf(entry.method, raw)
-    options = parse_dotlist(args.dataset_set)
+    raw = deep_merge(entry.conf_for(dataset_key(args.dataset)), parse_dotlist(args.overrides))
     settings = build_config(EvalSettings, parse_dotlist(args.eval_set), where="--eval-set")
-    job = Job(
-        key=RunKey(entry.tag, key, args.sequence, args.trial),
-        method=entry.method,
-        conf=conf,
-        config_hash=method_config_hash(entry.method, conf, args.dataset, options, args.device),
-        dataset=args.dataset,
-        root=str(Path(args.root).resolve()),
-        record_dir=str(Path(args.out).resolve()),
-        dataset_options=options,
-        eval=asdict(settings),
-        alignment=check_alignment(tuple(args.alignment)),
-        timeout_s=args.timeout,
-        device=args.device,
-        overwrite=args.overwrite,
+    job = single_job(
+        entry.method, raw, args.dataset, Path(args.root).resolve(), args.sequence,
+        Path(args.out).resolve(), trial=args.trial, options=parse_dotlist(args.dataset_set),
+        tag=entry.tag, eval=asdict(settings), alignment=check_alignment(tuple(args.alignment)),
+        timeout_s=args.timeout, device=args.device, overwrite=args.overwrite,
     )
     result = execute_job(job)
     m = result.metrics

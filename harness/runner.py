@@ -167,6 +167,28 @@ def method_config_hash(method: str, conf: Mapping[str, Any], dataset: str,
     return config_hash(payload)
 
 
+def single_job(method: str, conf: Mapping[str, Any], dataset: str, root: Path | str, sequence: str,
+               record_dir: Path | str, *, trial: int = 0, options: Mapping[str, Any] | None = None,
+               tag: str | None = None, **fields: Any) -> "Job":
+    """A Job for one (method, sequence) outside an experiment, config resolved and hashed."""
+    from harness.store import RunKey
+
+    resolved = resolve_method_conf(method, conf)
+    options = dict(options or {})
+    device = fields.get("device", "cpu")
+    return Job(
+        key=RunKey(tag or default_tag(method), dataset_key(dataset), sequence, trial),
+        method=method,
+        conf=resolved,
+        config_hash=method_config_hash(method, resolved, dataset, options, device),
+        dataset=dataset,
+        root=str(root),
+        record_dir=str(record_dir),
+        dataset_options=options,
+        **fields,
+    )
+
+
 def build_method(method: str, conf: Mapping[str, Any], device: str = "cpu") -> VOMethod:
     """Instantiate a plugin from its name and a plain config mapping (unknown keys raise)."""
     cls = method_class(method)

@@ -48,7 +48,9 @@ class GroundTruthCorrespondences:
 
     def __call__(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray]:
         depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)
-        poses = interpolate_poses(self.gt, np.array([self.stamps_s[i], self.stamps_s[j]])).world_from_cam
+        stamps = np.array([self.stamps_s[i], self.stamps_s[j]])
+        order = np.argsort(stamps)  # edges run both ways in time; interpolation wants order
+        poses = interpolate_poses(self.gt, stamps[order]).world_from_cam[np.argsort(order)]
         cam_j_from_cam_i = np.linalg.inv(poses[1]) @ poses[0]
         points = self._rays * depth_i[..., None]
         in_j = points @ cam_j_from_cam_i[:3, :3].T + cam_j_from_cam_i[:3, 3]

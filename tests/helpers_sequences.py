@@ -128,19 +128,7 @@ def job_for(record_dir: Path, method: str, conf: dict | None = None, *, tag: str
             dataset: str = MEMORY, root: Path | str = "/nonexistent", sequence: str = "tiny",
             trial: int = 0, options: dict | None = None, **fields: object):
     """A runner Job for one (method, sequence), with the config resolved and hashed."""
-    from harness.runner import Job, dataset_key, default_tag, method_config_hash, resolve_method_conf
-    from harness.store import RunKey
+    from harness.runner import single_job
 
-    resolved = resolve_method_conf(method, conf or {})
-    options = dict(options or {})
-    return Job(
-        key=RunKey(tag or default_tag(method), dataset_key(dataset), sequence, trial),
-        method=method,
-        conf=resolved,
-        config_hash=method_config_hash(method, resolved, dataset, options, "cpu"),
-        dataset=dataset,
-        root=str(root),
-        record_dir=str(record_dir),
-        dataset_options=options,
-        **fields,
-    )
+    return single_job(method, conf or {}, dataset, root, sequence, record_dir, trial=trial,
+                      options=options, tag=tag, **fields)

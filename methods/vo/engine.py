@@ -43,6 +43,7 @@ class EngineConfig:
     edge_radius: int = 2  # edges between keyframes at most this far apart in the window
     warmup_keyframes: int = 6  # the initial graph is optimised once this many exist
     warmup_iterations: int = 8  # BA iterations on the initial graph (4 flow rounds of 2)
+    optimise_during_warmup: bool = True  # BA from the 2nd keyframe on instead of at warm-up
     flow_rounds: int = 6  # per new keyframe: flow steps ...
     ba_iterations: int = 2  # ... each followed by this many Gauss-Newton iterations
     pose_only_iterations: int = 4  # non-keyframes
@@ -204,7 +205,7 @@ class VOEngine:
     def _optimise_new_keyframe(self) -> None:
         n_kf = self._n_keyframes
         warm = self.config.warmup_keyframes
-        if n_kf < warm:
+        if n_kf < (2 if self.config.optimise_during_warmup else warm):
             return  # the initial graph is optimised once it has enough keyframes
         rounds = self.config.flow_rounds
         if n_kf == warm:
@@ -265,8 +266,11 @@ class VOEngine:
         keys = [(self.window[a].frame_index, self.window[b].frame_index) for a, b in pairs]
         target = torch.stack([self.edges[k].target for k in keys])
         weight = torch.stack([self.edges[k].weight for k in keys])
+        # Gauge: the first pose fixes SE(3) during the initial graph; after it the two
+        # oldest keyframes in the window are held, which also fixes the scale (a single
+        # fixed pose leaves scale free in every later window, and it drifts).
         fixed = torch.zeros(len(self.window), dtype=torch.bool)
-        fixed[: 2 if len(self.window) >= self.config.window else 1] = True
+        fixed[: 1 if self._n_keyframes <= self.config.warmup_keyframes else 2] = True
         prior = self.depth.prior([kf.frame_index for kf in self.window])
         result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, target, weight, fixed,
                                self.config.ba_iterations, self.config.ba, depth_prior=prior)

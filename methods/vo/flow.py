@@ -60,6 +60,13 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     return _grey(image)
 
 
+def _normalised_u8(image: np.ndarray) -> np.ndarray:
+    """Zero-mean, fixed-contrast 8-bit copy: DIS assumes constant brightness, while cameras
+    change exposure between frames (auto-exposure, 4Seasons, EuRoC)."""
+    centred = (image - image.mean()) / max(float(image.std()), 1e-6)
+    return np.clip(128.0 + 48.0 * centred, 0, 255).astype(np.uint8)
+
+
 def _gradient_magnitude(image: np.ndarray) -> np.ndarray:
     gy, gx = np.gradient(cv2.GaussianBlur(image, (3, 3), 0))
     return np.hypot(gx, gy)
@@ -77,7 +84,7 @@ def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
 class DisFlowConfig:
     preset: str = "medium"  # OpenCV DIS preset: ultrafast | fast | medium
     fb_sigma_px: float = 1.0  # forward-backward error at which confidence drops to 1/e
-    texture_tau: float = 0.01  # grey-gradient magnitude (min of i and warped j) for confidence 1/2
+    texture_tau: float = 0.003  # grey-gradient magnitude (min of i and warped j) for confidence 1/2
     border_px: int = 4  # targets this close to (or outside) j's border get zero confidence
 
 
@@ -99,9 +106,7 @@ class DisFlow(FlowModel):
         self._dis = cv2.DISOpticalFlow_create(self._PRESETS[config.preset])
 
     def _flow(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        a8 = np.clip(a * 255.0, 0, 255).astype(np.uint8)
-        b8 = np.clip(b * 255.0, 0, 255).astype(np.uint8)
-        return self._dis.calc(a8, b8, None)
+        return self._dis.calc(_normalised_u8(a), _normalised_u8(b), None)
 
     def predict(self, image_i, image_j, induced_px, edge):
         h, w = image_i.shape
