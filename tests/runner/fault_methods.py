@@ -29,6 +29,7 @@ class Scripted(VOMethod):
         exit_at_frame: int | None = None  # os._exit: the worker process dies
         block_alarm: bool = False  # ignore SIGALRM: only a kill stops a hang
         hang_at_frame: int | None = None
+        nan_at_frame: int | None = None  # return a NaN pose there (a diverged method)
 
     def start(self, camera: Camera, info: SequenceInfo) -> None:
         if self.conf.block_alarm:
@@ -49,7 +50,9 @@ class Scripted(VOMethod):
 
     def finish(self) -> Estimate:
         stamps = np.asarray(self._stamps)
-        poses = smooth_gt(len(stamps)).world_from_cam
+        poses = smooth_gt(len(stamps)).world_from_cam.copy()
+        if self.conf.nan_at_frame is not None:
+            poses[self.conf.nan_at_frame, :3, 3] = np.nan
         valid = np.ones(len(stamps), bool)
         status = RunStatus()
         if self.conf.lose_at_frame is not None:

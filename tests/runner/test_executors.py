@@ -42,3 +42,11 @@ def test_ray_executor_runs_a_small_job_set(tmp_path: Path) -> None:
     assert [r.state for r in results] == ["ok", "ok", "failed"]
     assert results[0].metrics["ate_rmse_m"] != results[1].metrics["ate_rmse_m"]  # trial seeds differ
     assert read_run(tmp_path / "r1")["key"]["trial"] == 1
+    # The same jobs on the local process pool give identical metrics (timings aside).
+    local_jobs = [job_for(tmp_path / f"local{k}", "gt_noisy", trial=k) for k in range(2)]
+    local = LocalExecutor(jobs=2, progress=False).run(local_jobs)
+    timing_keys = {"fps", "mean_frame_s", "median_frame_s", "peak_rss_mb", "rss_growth_mb"}
+    for ray_result, local_result in zip(results[:2], local):
+        ray_metrics = {k: v for k, v in ray_result.metrics.items() if k not in timing_keys}
+        local_metrics = {k: v for k, v in local_result.metrics.items() if k not in timing_keys}
+        assert ray_metrics == local_metrics

@@ -80,6 +80,17 @@ def test_failures_and_losses_are_records(tmp_path: Path) -> None:
     assert (tmp_path / "l" / "trajectory.txt").read_text().count("\n") == 1 + 5
 
 
+def test_nan_poses_fail_the_run_and_the_experiment_completes(tmp_path: Path) -> None:
+    from harness.executors import LocalExecutor
+
+    jobs = [job_for(tmp_path / "nan", SCRIPTED, {"nan_at_frame": 3}, tag="nan"),
+            job_for(tmp_path / "ok", SCRIPTED, {}, tag="ok")]
+    nan, ok = LocalExecutor(jobs=2, progress=False).run(jobs)
+    assert nan.state == "failed" and "non-finite" in nan.message
+    assert nan.metrics["ate_rmse_m"] is None
+    assert ok.state == "ok" and ok.metrics["ate_rmse_m"] is not None
+
+
 def test_contract_violations_fail_the_run(tmp_path: Path) -> None:
     result = execute_job(job_for(tmp_path / "r", "tests.runner.test_runner:DropsAFrame"))
     assert result.state == "failed" and "returned 19 poses for 20 frames" in result.message
