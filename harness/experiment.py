@@ -156,6 +156,19 @@ def dataset_roots(conf: ExperimentConfig) -> dict[str, Path]:
     return {key: Path(root) for key, root in roots.items()}
 
 
+def _with_dataset_config(ds: DatasetEntry) -> DatasetEntry:
+    """Merge ``configs/datasets/<key>.yaml`` (preprocessing, the paper's sequence list)
+    under the entry's own options and sequences. Synthetic suites skip this: they are
+    written at working resolution already."""
+    from datasets import DATASETS
+    from datasets.config import load_dataset_config
+
+    if ds.name not in DATASETS.names():
+        return ds  # a "module:Class" adapter has no dataset YAML
+    dconf = load_dataset_config(ds.name, ds.options)
+    return DatasetEntry(ds.name, ds.root, ds.sequences or dconf.sequences or None, dconf.options)
+
+
 def plan(
     conf: ExperimentConfig,
     config_path: Path | None = None,
@@ -192,6 +205,8 @@ def plan(
             raise ConfigError(
                 f"dataset {ds.name!r} has no root (and no synthetic suite provides one)"
             )
+        if ds.root is not None:
+            ds = _with_dataset_config(ds)  # a real download: its dataset YAML applies
         sequences = ds.sequences
         if sequences is None:
             sequences = tuple(cls(root, **ds.options).sequence_names())
