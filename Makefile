@@ -3,7 +3,7 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
 
-.PHONY: setup test test-slow table-vo synth regress regress-update bench-metrics clean-venv
+.PHONY: setup test test-slow table-vo synth contact-sheet regress regress-update bench-metrics bench-vo clean-venv
 
 setup: $(STAMP)
 
@@ -35,6 +35,11 @@ table-vo: $(STAMP)
 synth: $(STAMP)
 	$(PY) -m harness synth --variant tiny --out outputs/synthetic
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
+
+# A grid of frames of every bench sequence, to look at (generates the suite if needed).
+contact-sheet: $(STAMP)
+	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2 \
+	    --contact-sheet reports/synthetic/contact_sheet_bench.png
 
 # Regression gate on the tiny synthetic suite against configs/regress/baseline.yaml.
 regress: $(STAMP)

@@ -206,10 +206,11 @@ def read_tum(path: Path | str, duplicates: str = "error") -> Trajectory:
 
 
 def write_tum(path: Path | str, traj: Trajectory) -> None:
-    """Write TUM lines; 9 decimals keep nanoseconds of a Unix-time stamp."""
+    """Write TUM lines; 9 decimals keep nanoseconds of a Unix-time stamp, 12 keep poses to 1e-12."""
     quat = quat_xyzw_from_matrix(traj.rotations)
     table = np.column_stack([traj.timestamps_s, traj.positions_m, quat])
-    _atomic_savetxt(Path(path), table, "%.9f", "timestamp tx ty tz qx qy qz qw")
+    _atomic_savetxt(Path(path), table, " ".join(["%.9f"] + ["%.12f"] * 7),
+                    "timestamp tx ty tz qx qy qz qw")
 
 
 # --------------------------------------------------------------------------- KITTI
@@ -284,9 +285,9 @@ def _check_rotations(path: Path, rot: np.ndarray, lines: np.ndarray) -> None:
 
 
 def write_kitti(path: Path | str, traj: Trajectory) -> None:
-    """Write 12 values a line, row-major 3x4, no timestamps (pair with times.txt)."""
+    """Write 12 values a line, row-major 3x4, no timestamps (pair with times.txt); 13 digits."""
     table = traj.world_from_cam[:, :3, :].reshape(-1, 12)
-    _atomic_savetxt(Path(path), table, "%.9e", None)
+    _atomic_savetxt(Path(path), table, "%.12e", None)
 
 
 # --------------------------------------------------------------------------- EuRoC
@@ -334,7 +335,7 @@ def write_euroc(path: Path | str, traj: Trajectory) -> None:
     lines = ["#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []"]
     for stamp, pos, q in zip(ns, traj.positions_m, quat_xyzw):
         fields = [*pos, q[3], q[0], q[1], q[2]]
-        lines.append(f"{stamp}," + ",".join(f"{v:.9f}" for v in fields))
+        lines.append(f"{stamp}," + ",".join(f"{v:.12f}" for v in fields))
     _atomic_write_text(Path(path), "\n".join(lines) + "\n")
 
 

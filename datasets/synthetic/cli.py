@@ -23,6 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", type=Path, help="suite YAML (default configs/synthetic/suite.yaml)")
     p.add_argument("--workers", type=int, default=1, help="sequences made in parallel processes")
+    p.add_argument("--contact-sheet", type=Path, metavar="PNG",
+                   help="afterwards, write a few frames of every sequence (read back through "
+                   "the adapters) to this PNG, to look at")
     p.set_defaults(func=_run)
 
 
@@ -38,4 +41,8 @@ def _run(args: argparse.Namespace) -> int:
     for key in DATASET_KEYS:
         if any(spec.dataset == key for spec in specs):
             print(f"{key}: {args.out / key}")
+    if args.contact_sheet is not None:
+        from datasets.synthetic.contact_sheet import write_contact_sheet
+
+        print(f"contact sheet: {write_contact_sheet(args.out, args.contact_sheet)}")
     return 0

@@ -40,7 +40,7 @@ from harness.camera import Camera
 
 logger = logging.getLogger(__name__)
 
-GENERATOR_VERSION = 1  # bump when the same spec would produce different bytes
+GENERATOR_VERSION = 2  # bump when the same spec would produce different bytes
 MARKER = ".synthetic_complete.json"
 DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "synthetic" / "suite.yaml"
 DATASET_KEYS = ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd")
@@ -253,21 +253,40 @@ def generate_unit(spec: UnitSpec, out_root: Path) -> bool:
     return True
 
 
-def _write_video(spec: UnitSpec, scene: Scene, writer, video_index: int, video_name: str) -> Video:
-    """Render and write every frame of one video; return its stamps and pose function."""
+def plan_videos(spec: UnitSpec) -> list[Video]:
+    """Each video's exact integer image stamps and pose function, as generate_unit writes them.
+
+    No image is rendered and no file is touched: tests compare what adapters read back
+    with ``video.world_from_cam(video.stamps_ns)`` frame by frame, free of float stamps.
+    """
+    writer = _writer(spec, Path("."))  # only its names and stamps are used
+    scene = build_scene(spec)
+    return [_plan_video(spec, scene, writer, k, name)[1]
+            for k, name in enumerate(writer.video_names())]
+
+
+def _plan_video(spec: UnitSpec, scene: Scene, writer, video_index: int,
+                video_name: str) -> tuple[motions.Motion, Video]:
+    """The video's camera path (rng stream 1) and stamps (stream 2), for writing and checking."""
     motion = plan_motion(spec, scene, video_index)
     stamps = writer.image_stamps_ns(video_name, spec.frames, spec.fps, spec.rng(2, video_index))
+    return motion, Video(video_name, stamps, partial(_pose_at_ns, motion, int(stamps[0])))
+
+
+def _write_video(spec: UnitSpec, scene: Scene, writer, video_index: int, video_name: str) -> Video:
+    """Render and write every frame of one video; return its stamps and pose function."""
+    motion, video = _plan_video(spec, scene, writer, video_index, video_name)
     exposure = Exposure.draw(spec.rng(3, video_index), spec.sensor)
     vignetting_gain = vignette(spec.camera, spec.sensor.vignetting)
-    start_ns = int(stamps[0])
-    for i, stamp in enumerate(stamps):
+    start_ns = int(video.stamps_ns[0])
+    for i, stamp in enumerate(video.stamps_ns):
         t_s = (int(stamp) - start_ns) / 1e9
         noise_rng = spec.rng(4, video_index, i)
         image, depth, exposure_ms = render_frame(scene, motion, t_s, spec, exposure,
                                                  vignetting_gain, noise_rng)
         depth = depth if writer.writes_depth else None
         writer.write_frame(video_name, i, int(stamp), image, depth, exposure_ms)
-    return Video(video_name, stamps, partial(_pose_at_ns, motion, start_ns))
+    return video
 
 
 def _render_cost(spec: UnitSpec) -> float:

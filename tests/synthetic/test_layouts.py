@@ -21,7 +21,7 @@ from datasets.synthetic.suite import MARKER, build_scene, plan_motion
 from harness.geometry import invert_se3, matrix_from_quat_xyzw
 from harness.io import read_euroc, read_kitti, read_kitti_times, read_tum
 
-POSE_ATOL = 2e-6  # files print 9 decimals (KITTI: 10 significant digits)
+POSE_ATOL = 2e-6  # independent of the exact round trip in test_adapters.py (1e-9) (KITTI: 10 significant digits)
 
 
 def _poses(spec, stamps_ns, video_index=0):

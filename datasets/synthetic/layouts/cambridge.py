@@ -66,9 +66,9 @@ class CambridgeWriter(LayoutWriter):
             cam_from_world = np.swapaxes(world_from_cam[:, :3, :3], 1, 2)
             q = quat_xyzw_from_matrix(cam_from_world)
             for i, (c, qi) in enumerate(zip(centre, q)):
-                pose = " ".join(f"{v:.9f}" for v in (*c, qi[3], qi[0], qi[1], qi[2]))
+                pose = " ".join(f"{v:.12f}" for v in (*c, qi[3], qi[0], qi[1], qi[2]))
                 rows[self.splits[video.name]].append(f"{_frame_name(video.name, i)} {pose}")
-                wxyz_c = " ".join(f"{v:.9f}" for v in (qi[3], qi[0], qi[1], qi[2], *c))
+                wxyz_c = " ".join(f"{v:.12f}" for v in (qi[3], qi[0], qi[1], qi[2], *c))
                 nvm.append(f"{_frame_name(video.name, i)[:-4]}.jpg {self.camera.fx!r} {wxyz_c} 0 0")
         for split, lines in rows.items():
             write_text(self.unit_dir / f"dataset_{split}.txt", "\n".join(HEADER + lines) + "\n")

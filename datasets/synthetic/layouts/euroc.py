@@ -113,7 +113,7 @@ class EurocWriter(LayoutWriter):
         lines = [GT_HEADER]
         for ns, p, q, v in zip(stamps, position, quat_xyzw, velocity):
             values = [*p, q[3], q[0], q[1], q[2], *v, *biases]
-            lines.append(f"{ns}," + ",".join(f"{x:.9f}" for x in values))
+            lines.append(f"{ns}," + ",".join(f"{x:.12f}" for x in values))
         return "\n".join(lines) + "\n"
 
     def finish(self, videos: list[Video]) -> None:

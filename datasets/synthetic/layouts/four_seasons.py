@@ -92,7 +92,7 @@ class FourSeasonsWriter(LayoutWriter):
         quat = quat_xyzw_from_matrix(poses[:, :3, :3])
         rows = [GNSS_HEADER]
         for ns, p, q in zip(stamps, position_slam, quat):
-            rows.append(f"{ns}," + ",".join(f"{v:.9f}" for v in (*p, *q)) + f",{self.scale:.6f},2")
+            rows.append(f"{ns}," + ",".join(f"{v:.12f}" for v in (*p, *q)) + f",{self.scale:.6f},2")
         write_text(self.unit_dir / "GNSSPoses.txt", "\n".join(rows) + "\n")
         write_text(self.unit_dir / "Transformations.txt", self._transformations())
         write_text(self.root / "calibration" / "undistorted_calib_0.txt", self._calibration())

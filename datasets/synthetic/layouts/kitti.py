@@ -42,7 +42,8 @@ def cam2_from_cam0() -> np.ndarray:
 
 
 def _row(values: np.ndarray) -> str:
-    return " ".join(f"{v:.12e}" for v in np.ravel(values))
+    """KITTI's exponent notation with 17 digits, so K (= P[:, :3]) reads back bit for bit."""
+    return " ".join(f"{v:.16e}" for v in np.ravel(values))
 
 
 class KittiWriter(LayoutWriter):
