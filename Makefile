@@ -51,5 +51,8 @@ regress-update: $(STAMP)
 bench-metrics: $(STAMP)
 	$(PY) -m harness.bench.metrics --out reports/bench/metrics.md
 
+bench-vo: $(STAMP)
+	$(PY) -m harness.bench.vo --out reports/bench/vo.md
+
 clean-venv:
 	rm -rf .venv

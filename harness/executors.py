@@ -12,6 +12,7 @@ import concurrent.futures as cf
 import ctypes
 import logging
 import multiprocessing
+import os
 import sys
 import time
 from collections import deque
@@ -42,9 +43,28 @@ def _deadline(job: Job, grace_s: float) -> float:
     return time.monotonic() + job.timeout_s + grace_s if job.timeout_s else float("inf")
 
 
-def _worker_init(log_level: int) -> None:
+def threads_per_worker(jobs: int) -> int:
+    """CPU threads each of ``jobs`` parallel workers may use without oversubscribing."""
+    return max(1, (os.cpu_count() or 1) // jobs)
+
+
+def limit_threads(n: int) -> None:
+    """Cap the math libraries' thread pools: two workers each running torch's default
+    pool on two cores oversubscribe them and run several times slower (OpenMP spinning)."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = str(n)
+    import cv2
+    import torch
+
+    torch.set_num_threads(n)
+    cv2.setNumThreads(n)
+
+
+def _worker_init(log_level: int, threads: int) -> None:
     """Die with the parent (Linux): a SIGKILLed experiment must not leave workers that
-    keep writing records behind the rerun's back. Log like the parent does."""
+    keep writing records behind the rerun's back. Log like the parent does; use at most
+    ``threads`` CPU threads."""
+    limit_threads(threads)
     fmt = "%(levelname)s %(name)s [worker %(process)d]: %(message)s"
     logging.basicConfig(level=log_level, format=fmt)
     if sys.platform.startswith("linux"):
@@ -76,7 +96,7 @@ class LocalExecutor:
             max_workers=self.jobs,
             mp_context=multiprocessing.get_context("spawn"),  # no fork: torch/CUDA/threads safe
             initializer=_worker_init,
-            initargs=(logging.getLogger().getEffectiveLevel(),),
+            initargs=(logging.getLogger().getEffectiveLevel(), threads_per_worker(self.jobs)),
             max_tasks_per_child=1 if self.fresh_process else None,
         )
 
