@@ -207,6 +207,14 @@ def relative(path: Path, base: Path) -> str:
 _SPLIT = re.compile(r"[,\s]+")
 
 
+def subfolders_with(root: Path, marker: str) -> list[str]:
+    """Sorted names of the folders under ``root`` that contain ``marker`` (file or folder):
+    how every adapter recognises a sequence in its native layout."""
+    if not root.is_dir():
+        return []
+    return sorted(p.name for p in root.iterdir() if (p / marker).exists())
+
+
 def require_file(path: Path, hint: str = "") -> Path:
     """``path`` if it is a file, else a DatasetError naming it (``hint``: what to do)."""
     if not path.is_file():

@@ -30,6 +30,7 @@ from datasets.base import (
     parse_ns,
     read_rows,
     require_file,
+    subfolders_with,
 )
 from harness.camera import Camera
 from harness.io import ns_to_seconds, read_euroc
@@ -51,9 +52,7 @@ class EurocMav(NativeLayoutAdapter):
     environment = "indoor"
 
     def sequence_names(self) -> list[str]:
-        if not self.root.is_dir():
-            return []
-        return sorted(p.name for p in self.root.iterdir() if (p / "mav0").is_dir())
+        return subfolders_with(self.root, "mav0")
 
     def sequence_dir(self, name: str) -> Path:
         short = _SHORT.match(name)

@@ -36,6 +36,7 @@ from datasets.base import (
     read_rows,
     require_file,
     resolve_folder,
+    subfolders_with,
 )
 from harness.camera import Camera
 from harness.geometry import Sim3, matrix_from_quat_xyzw, se3_from_rt
@@ -61,9 +62,7 @@ class FourSeasons(NativeLayoutAdapter):
     environment = "outdoor"
 
     def sequence_names(self) -> list[str]:
-        if not self.root.is_dir():
-            return []
-        return sorted(p.name for p in self.root.iterdir() if (p / "times.txt").is_file())
+        return subfolders_with(self.root, "times.txt")
 
     def sequence_dir(self, name: str) -> Path:
         recordings = self.conf.recordings or {}

@@ -32,6 +32,7 @@ from datasets.base import (
     read_rows,
     require_file,
     resolve_folder,
+    subfolders_with,
 )
 from harness.camera import Camera
 from harness.io import read_tum
@@ -69,9 +70,7 @@ class TumLayoutAdapter(NativeLayoutAdapter):
     default_size: ClassVar[tuple[int, int]] = (640, 480)
 
     def sequence_names(self) -> list[str]:
-        if not self.root.is_dir():
-            return []
-        return sorted(p.name for p in self.root.iterdir() if (p / "rgb.txt").is_file())
+        return subfolders_with(self.root, "rgb.txt")
 
     def sequence_dir(self, name: str) -> Path:
         return resolve_folder(self.root, name, self.conf.recordings)
