@@ -67,8 +67,13 @@ def run(suite_root: Path, real_root: Path, out: Path, repeats: int) -> str:
         rpy_dir = real_root / "tum_rgbd"
         rpy = None
         if (rpy_dir / "rgbd_dataset_freiburg1_rpy").is_dir():
+            # The dataset YAML's preprocessing (DROID: undistort, resize, crop to 320x240),
+            # every frame (stride 1) of the 30 that exist.
+            from datasets.config import load_dataset_config
+
+            options = load_dataset_config("tum_rgbd", {"max_frames": 30, "stride": 1}).options
             rpy, rpy_timing = _run(rpy_dir, {}, Path(tmp) / "rpy", sequence="rgbd_dataset_freiburg1_rpy",
-                                   options={"max_frames": 30, "stride": 1})
+                                   options=options)
     lines = [
         "# DROID-VO on this machine: speed, memory, profile",
         "",
