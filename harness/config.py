@@ -14,6 +14,7 @@ import hashlib
 import importlib
 import importlib.util
 import json
+import os
 import sys
 import types
 import typing
@@ -31,6 +32,12 @@ DEFAULT_OUTPUT_ROOT = Path("outputs")
 
 class ConfigError(HarnessError):
     """A config file or override is malformed, has unknown keys or wrong types."""
+
+
+def real_data_root() -> Path:
+    """Real dataset samples (read in place, never copied): $HARNESS_REAL_DATA, else
+    ../shared/data/real beside the repository."""
+    return Path(os.environ.get("HARNESS_REAL_DATA", REPO_ROOT.parent / "shared" / "data" / "real"))
 
 
 def config_dirs() -> list[Path]:

@@ -2,23 +2,18 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from harness.config import real_data_root
 from harness.geometry import Sim3, se3_from_rt
 from harness.trajectory import Trajectory
 
 REPO = Path(__file__).resolve().parents[1]
 BAD_INPUT = REPO / "tests" / "data" / "bad_input"
-
-
-def real_data_root() -> Path:
-    """Real dataset samples (never copied into the repo): $HARNESS_REAL_DATA or ../shared."""
-    return Path(os.environ.get("HARNESS_REAL_DATA", REPO.parent / "shared" / "data" / "real"))
 
 
 @pytest.fixture

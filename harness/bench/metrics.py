@@ -21,6 +21,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from harness import io
+from harness.config import real_data_root
 from harness.evaluate import evaluate
 from harness.geometry import Sim3, se3_from_rt
 from harness.trajectory import Trajectory
@@ -136,9 +137,7 @@ def main() -> None:
     parser.add_argument("--evo-repeats", type=int, default=3)
     parser.add_argument("--real", type=Path, default=None, help="real samples root")
     args = parser.parse_args()
-    import os
-
-    real = args.real or Path(os.environ.get("HARNESS_REAL_DATA", Path(__file__).resolve().parents[3] / "shared" / "data" / "real"))
+    real = args.real or real_data_root()
     print(run(args.out, args.poses, args.repeats, args.evo_repeats, real))
 
 

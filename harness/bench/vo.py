@@ -20,6 +20,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
+from harness.config import real_data_root
 from harness.runner import execute_job, single_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
@@ -111,8 +112,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("reports/bench/vo.md"))
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    repo = Path(__file__).resolve().parents[2]
-    real = args.real or Path(os.environ.get("HARNESS_REAL_DATA", repo.parent / "shared" / "data" / "real"))
+    real = args.real or real_data_root()
     if not (args.suite / "tum_rgbd").is_dir():
         from datasets.synthetic.suite import generate_suite
 
