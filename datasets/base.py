@@ -13,68 +13,21 @@ import logging
 import os
 import re
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar, Literal
 
 import numpy as np
 
-from datasets.preprocess import Preprocess
-from harness.camera import Camera
-from harness.config import build_config
-from harness.errors import HarnessError
-from harness.io import is_float
-from harness.trajectory import Trajectory
+from romeo_harness.datasets.preprocess import Preprocess
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.config import build_config
+from romeo_harness.core.errors import DatasetError, DatasetNotFound, HarnessError
+from romeo_harness.core.sequence import Frame, Sequence
+from romeo_harness.core.formats import is_float
+from romeo_harness.core.trajectory import Trajectory
 
 logger = logging.getLogger(__name__)
-
-
-class DatasetError(HarnessError):
-    """A dataset download is missing or malformed; the message names the file."""
-
-
-class DatasetNotFound(DatasetError):
-    """The root or sequence folder does not exist."""
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One image as a method receives it (after the adapter's undistort/resize/crop)."""
-
-    index: int  # 0-based position in the (strided) sequence
-    timestamp_s: float
-    image: np.ndarray  # (H, W, 3) uint8 RGB
-    camera: Camera
-    depth_m: np.ndarray | None = None  # (H, W) float32 metres, 0 = invalid; GT where available
-
-
-@dataclass(frozen=True)
-class Sequence:
-    """A recording: cheap to build, images read lazily and re-iterable.
-
-    ``load_frame(i)`` reads and preprocesses frame i; iteration calls it in order, so a
-    sequence can be iterated any number of times and never holds all images in memory.
-    """
-
-    dataset: str  # registry key, e.g. "kitti"
-    name: str  # e.g. "00", as given on the command line
-    camera: Camera  # intrinsics after preprocessing
-    timestamps_s: np.ndarray  # (N,) float64, strictly increasing
-    gt: Trajectory | None  # world_from_cam of the camera that took the images
-    environment: Literal["indoor", "outdoor"]
-    gt_is_metric: bool = True
-    has_depth: bool = False
-    load_frame: Callable[[int], Frame] = field(default=None, repr=False)  # type: ignore[assignment]
-    frame_paths: tuple[Path, ...] = ()
-    notes: tuple[str, ...] = ()  # caveats a report should print (e.g. "SfM GT, approx. metric")
-
-    def __len__(self) -> int:
-        return int(self.timestamps_s.shape[0])
-
-    def __iter__(self) -> Iterator[Frame]:
-        for i in range(len(self)):
-            yield self.load_frame(i)
 
 
 class DatasetAdapter(ABC):
@@ -564,8 +517,8 @@ class _as_dataset_error:
         return None
 
     def __exit__(self, kind, exc, tb) -> bool:
-        from harness.camera import CameraError
-        from harness.errors import TrajectoryError
+        from romeo_harness.core.camera import CameraError
+        from romeo_harness.core.errors import TrajectoryError
 
         if isinstance(exc, (TrajectoryError, CameraError)):
             raise DatasetError(str(exc)) from exc

@@ -20,8 +20,8 @@ from functools import cached_property
 import cv2
 import numpy as np
 
-from harness.camera import Camera
-from harness.config import ConfigError
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.config import ConfigError
 
 
 @dataclass(frozen=True)

@@ -16,10 +16,10 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from datasets.base import Frame
-from harness.camera import Camera
-from harness.errors import HarnessError
-from harness.trajectory import Trajectory
+from romeo_harness.core.sequence import Frame
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.trajectory import Trajectory
 
 State = Literal["ok", "lost", "failed", "timeout"]
 STATES: tuple[str, ...] = ("ok", "lost", "failed", "timeout")

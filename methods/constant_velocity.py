@@ -11,11 +11,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from datasets.base import Frame
-from harness.camera import Camera
-from harness.geometry import se3_from_rt
-from harness.trajectory import Trajectory
-from methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
+from romeo_harness.core.sequence import Frame
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
 
 
 class ConstantVelocity(VOMethod):

@@ -19,15 +19,14 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-from datasets.base import Frame
-from harness.camera import Camera
-from methods.base import Estimate, MethodError, MethodUnavailable, SequenceInfo, VOMethod
-from methods.droid_vo import (FlowConfig, engine_estimate, make_flow, remember_for_oracle,
-                              with_keyframe_archive)
-from methods.priors import MonoDepthConfig, MVSConfig, make_mono_depth, make_mvs
-from methods.romeo.guidance import GuidanceConfig, RomeoDepth
-from methods.vo.engine import EngineConfig, VOEngine
-from methods.vo.global_ba import GlobalBAConfig
+from romeo_harness.core.sequence import Frame
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.base import Estimate, MethodError, MethodUnavailable, SequenceInfo, VOMethod
+from romeo_harness.methods.droid_vo import FlowConfig, engine_estimate, make_flow, remember_for_oracle, with_keyframe_archive
+from romeo_harness.methods.priors import MonoDepthConfig, MVSConfig, make_mono_depth, make_mvs
+from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth
+from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
+from romeo_harness.methods.vo.global_ba import GlobalBAConfig
 
 logger = logging.getLogger(__name__)
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from harness.config import real_data_root
-from harness.geometry import Sim3, se3_from_rt
-from harness.trajectory import Trajectory
+from romeo_harness.run.config_files import real_data_root
+from romeo_harness.core.geometry import Sim3, se3_from_rt
+from romeo_harness.core.trajectory import Trajectory
 
 REPO = Path(__file__).resolve().parents[1]
 BAD_INPUT = REPO / "tests" / "data" / "bad_input"
@@ -32,7 +32,7 @@ def real_data() -> Path:
 @pytest.fixture(scope="session")
 def tiny_suite(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """The tiny synthetic suite in the six native layouts, generated once per test session."""
-    from datasets.synthetic.suite import generate_suite
+    from romeo_harness.datasets.synthetic.suite import generate_suite
 
     return generate_suite("tiny", tmp_path_factory.mktemp("tiny_suite"), seed=0)
 

@@ -13,11 +13,13 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from datasets.base import DatasetAdapter, DatasetNotFound, Frame, Sequence
-from harness.camera import Camera
-from harness.geometry import se3_from_rt
-from harness.io import read_tum, write_tum
-from harness.trajectory import Trajectory
+from romeo_harness.datasets.base import DatasetAdapter
+from romeo_harness.core.errors import DatasetNotFound
+from romeo_harness.core.sequence import Frame, Sequence
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.formats import read_tum, write_tum
+from romeo_harness.core.trajectory import Trajectory
 
 HEIGHT, WIDTH = 48, 64
 RATE_HZ = 10.0
@@ -128,7 +130,7 @@ def job_for(record_dir: Path, method: str, conf: dict | None = None, *, tag: str
             dataset: str = MEMORY, root: Path | str = "/nonexistent", sequence: str = "tiny",
             trial: int = 0, options: dict | None = None, **fields: object):
     """A runner Job for one (method, sequence), with the config resolved and hashed."""
-    from harness.runner import single_job
+    from romeo_harness.run.runner import single_job
 
     return single_job(method, conf or {}, dataset, root, sequence, record_dir, trial=trial,
                       options=options, tag=tag, **fields)

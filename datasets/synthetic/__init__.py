@@ -5,6 +5,6 @@ configs/synthetic/suite.yaml; ``datasets.synthetic.oracle`` gives exact depth an
 any pose pair of a unit's scene.
 """
 
-from datasets.synthetic.suite import generate_suite
+from romeo_harness.datasets.synthetic.suite import generate_suite
 
 __all__ = ["generate_suite"]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from datasets.synthetic.scene import Scene, Street
+from romeo_harness.datasets.synthetic.scene import Scene, Street
 
 logger = logging.getLogger(__name__)
 

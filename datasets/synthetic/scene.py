@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from datasets.synthetic.textures import Texture, load_texture
+from romeo_harness.datasets.synthetic.textures import Texture, load_texture
 
 WALL_PHOTOS = ("astronaut", "coffee", "rocket", "cat", "chelsea", "motorcycle", "hubble_deep_field",
                "immunohistochemistry", "coins", "text", "page")

@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from harness import io
-from harness.config import real_data_root
-from harness.evaluate import evaluate
-from harness.geometry import Sim3, se3_from_rt
-from harness.trajectory import Trajectory
+from romeo_harness.core import formats as io
+from romeo_harness.run.config_files import real_data_root
+from romeo_harness.core.evaluate import evaluate
+from romeo_harness.core.geometry import Sim3, se3_from_rt
+from romeo_harness.core.trajectory import Trajectory
 
 
 def synthetic_pair(n: int, seed: int = 0) -> tuple[Trajectory, Trajectory]:

@@ -20,8 +20,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from harness.config import real_data_root
-from harness.runner import execute_job, single_job
+from romeo_harness.run.config_files import real_data_root
+from romeo_harness.run.runner import execute_job, single_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
 FLOW_CONFIGS = {
@@ -74,7 +74,7 @@ def run(suite_root: Path, real_root: Path, out: Path, repeats: int) -> str:
         if (rpy_dir / "rgbd_dataset_freiburg1_rpy").is_dir():
             # The dataset YAML's preprocessing (DROID: undistort, resize, crop to 320x240),
             # every frame (stride 1) of the 30 that exist.
-            from datasets.config import load_dataset_config
+            from romeo_harness.run.dataset_config import load_dataset_config
 
             options = load_dataset_config("tum_rgbd", {"max_frames": 30, "stride": 1}).options
             rpy, rpy_timing = _run(rpy_dir, {}, Path(tmp) / "rpy", sequence="rgbd_dataset_freiburg1_rpy",
@@ -119,7 +119,7 @@ def main() -> None:
     args = parser.parse_args()
     real = args.real or real_data_root()
     if not (args.suite / "tum_rgbd").is_dir():
-        from datasets.synthetic.suite import generate_suite
+        from romeo_harness.datasets.synthetic.suite import generate_suite
 
         generate_suite("bench", args.suite, workers=2)
     print(run(args.suite, real, args.out, args.repeats))

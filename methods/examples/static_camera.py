@@ -10,10 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from datasets.base import Frame
-from harness.camera import Camera
-from harness.trajectory import Trajectory
-from methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
+from romeo_harness.core.sequence import Frame
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
 
 
 class StaticCamera(VOMethod):

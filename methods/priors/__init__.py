@@ -10,9 +10,9 @@ Importing this package imports no model code (no torch, no transformers): each m
 module loads when a factory builds it.
 """
 
-from methods.priors.mono import MonoDepthConfig, MonoDepthModel, make_mono_depth
-from methods.priors.mvs import MVSConfig, MVSModel, OracleMVSNoise, make_mvs
-from methods.priors.noise import NOISE_PROFILES, NoiseConfig, noise_profile
+from romeo_harness.methods.priors.mono import MonoDepthConfig, MonoDepthModel, make_mono_depth
+from romeo_harness.methods.priors.mvs import MVSConfig, MVSModel, OracleMVSNoise, make_mvs
+from romeo_harness.methods.priors.noise import NOISE_PROFILES, NoiseConfig, noise_profile
 
 __all__ = [
     "NOISE_PROFILES",

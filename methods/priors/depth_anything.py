@@ -18,15 +18,9 @@ import math
 import cv2
 import numpy as np
 
-from methods.base import MethodError
-from methods.priors.mono import (
-    ENVIRONMENTS,
-    MonoDepthConfig,
-    MonoDepthModel,
-    check_rgb,
-    finite_depth,
-)
-from methods.priors.weights import load_transformers_model, resolve_weights
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.priors.mono import ENVIRONMENTS, MonoDepthConfig, MonoDepthModel, check_rgb, finite_depth
+from romeo_harness.methods.priors.weights import load_transformers_model, resolve_weights
 
 IMAGENET_MEAN = np.array([0.485, 0.456, 0.406], np.float32)
 IMAGENET_STD = np.array([0.229, 0.224, 0.225], np.float32)

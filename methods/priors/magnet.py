@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from methods.base import MethodUnavailable
-from methods.priors.mvs import MVSConfig, MVSModel
-from methods.priors.weights import weights_root
+from romeo_harness.methods.base import MethodUnavailable
+from romeo_harness.methods.priors.mvs import MVSConfig, MVSModel
+from romeo_harness.methods.priors.weights import weights_root
 
 
 class MaGNet(MVSModel):

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from methods.base import MethodUnavailable
-from methods.priors.mono import MonoDepthConfig, MonoDepthModel
-from methods.priors.weights import weights_root
+from romeo_harness.methods.base import MethodUnavailable
+from romeo_harness.methods.priors.mono import MonoDepthConfig, MonoDepthModel
+from romeo_harness.methods.priors.weights import weights_root
 
 
 class Metric3D(MonoDepthModel):

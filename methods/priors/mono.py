@@ -26,9 +26,9 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from harness.registry import Registry
-from methods.base import MethodError
-from methods.priors.noise import NOISE_PROFILES, NoiseConfig, PriorConfigError, noise_profile
+from romeo_harness.core.registry import Registry
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.priors.noise import NOISE_PROFILES, NoiseConfig, PriorConfigError, noise_profile
 
 MonoModelName = Literal["oracle", "dpt_hybrid", "depth_anything_v2", "metric3d", "none", "auto"]
 ENVIRONMENTS: tuple[str, ...] = ("indoor", "outdoor")
@@ -43,10 +43,10 @@ DPT_CONVERSION: dict[str, tuple[float, float]] = {
 MONO_DEPTH_MODELS = Registry(
     "mono depth model",
     {
-        "oracle": "methods.priors.oracle_depth:OracleDepth",
-        "dpt_hybrid": "methods.priors.dpt:DptHybrid",
-        "depth_anything_v2": "methods.priors.depth_anything:DepthAnythingV2",
-        "metric3d": "methods.priors.metric3d:Metric3D",
+        "oracle": "romeo_harness.methods.priors.oracle_depth:OracleDepth",
+        "dpt_hybrid": "romeo_harness.methods.priors.dpt:DptHybrid",
+        "depth_anything_v2": "romeo_harness.methods.priors.depth_anything:DepthAnythingV2",
+        "metric3d": "romeo_harness.methods.priors.metric3d:Metric3D",
     },
 )
 

@@ -28,18 +28,18 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from harness.registry import Registry
-from methods.base import MethodError
-from methods.priors.noise import PriorConfigError
+from romeo_harness.core.registry import Registry
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.priors.noise import PriorConfigError
 
 MVSModelName = Literal["plane_sweep", "oracle", "magnet", "none"]
 
 MVS_MODELS = Registry(
     "MVS model",
     {
-        "plane_sweep": "methods.priors.plane_sweep:PlaneSweepMVS",
-        "oracle": "methods.priors.mvs_oracle:OracleMVS",
-        "magnet": "methods.priors.magnet:MaGNet",
+        "plane_sweep": "romeo_harness.methods.priors.plane_sweep:PlaneSweepMVS",
+        "oracle": "romeo_harness.methods.priors.mvs_oracle:OracleMVS",
+        "magnet": "romeo_harness.methods.priors.magnet:MaGNet",
     },
 )
 

@@ -21,8 +21,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from methods.base import MethodError
-from methods.priors.mvs import MVSConfig, MVSModel, check_views
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.priors.mvs import MVSConfig, MVSModel, check_views
 
 
 class OracleMVS(MVSModel):

@@ -69,7 +69,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from methods.base import MethodError
+from romeo_harness.methods.base import MethodError
 
 
 class PriorConfigError(MethodError, ValueError):

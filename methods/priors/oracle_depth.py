@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from methods.base import MethodError
-from methods.priors.mono import MonoDepthConfig, MonoDepthModel, check_rgb
-from methods.priors.noise import noisy_depth
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.priors.mono import MonoDepthConfig, MonoDepthModel, check_rgb
+from romeo_harness.methods.priors.noise import noisy_depth
 
 
 class OracleDepth(MonoDepthModel):

@@ -33,7 +33,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from methods.priors.mvs import MVSConfig, MVSModel, MVSViews, check_views
+from romeo_harness.methods.priors.mvs import MVSConfig, MVSModel, MVSViews, check_views
 
 
 class _BoxMean:

@@ -21,8 +21,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from harness.config import REPO_ROOT
-from methods.base import MethodError, MethodUnavailable
+from romeo_harness.core.config import REPO_ROOT
+from romeo_harness.methods.base import MethodError, MethodUnavailable
 
 logger = logging.getLogger(__name__)
 

@@ -20,10 +20,10 @@ import cv2
 import numpy as np
 import torch
 
-from methods.vo.projective import reproject
+from romeo_harness.methods.vo.projective import reproject
 
 if TYPE_CHECKING:
-    from methods.vo.engine import VOEngine
+    from romeo_harness.methods.vo.engine import VOEngine
 
 
 def grid_image(grey: np.ndarray, grid_shape: tuple[int, int]) -> np.ndarray:

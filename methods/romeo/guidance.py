@@ -22,9 +22,9 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from methods.romeo.gate import AdaptiveGate, photometric_error
-from methods.romeo.mvs_trigger import mvs_condition
-from methods.vo.ba import DepthPrior
+from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
+from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
+from romeo_harness.methods.vo.ba import DepthPrior
 
 REGULARIZATION_MODES = ("adaptive", "always", "never")
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import torch
 
-from methods.vo.lie import se3_exp
-from methods.vo.projective import reproject
+from romeo_harness.methods.vo.lie import se3_exp
+from romeo_harness.methods.vo.projective import reproject
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from harness.errors import HarnessError
+from romeo_harness.core.errors import HarnessError
 
 logger = logging.getLogger(__name__)
 

@@ -29,11 +29,11 @@ import cv2
 import numpy as np
 import torch
 
-from harness.camera import Camera
-from methods.vo.ba import BAConfig, DepthPrior, bundle_adjust
-from methods.vo.flow import FlowModel, pool_to_grid, to_grey
-from methods.vo.lie import se3_inverse
-from methods.vo.projective import pixel_grid, reproject
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.vo.ba import BAConfig, DepthPrior, bundle_adjust
+from romeo_harness.methods.vo.flow import FlowModel, pool_to_grid, to_grey
+from romeo_harness.methods.vo.lie import se3_inverse
+from romeo_harness.methods.vo.projective import pixel_grid, reproject
 
 logger = logging.getLogger(__name__)
 

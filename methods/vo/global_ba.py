@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import torch
 
-from methods.vo.ba import bundle_adjust
-from methods.vo.engine import VOEngine
-from methods.vo.projective import reproject
+from romeo_harness.methods.vo.ba import bundle_adjust
+from romeo_harness.methods.vo.engine import VOEngine
+from romeo_harness.methods.vo.projective import reproject
 
 
 @dataclass(frozen=True)

@@ -44,20 +44,12 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from harness.config import config_to_dict
-from harness.errors import HarnessError
-from methods.vo.ba import bundle_adjust
-from methods.vo.droid_net import (
-    GRID_FACTOR,
-    MOTION_LIMIT,
-    CorrPyramid,
-    DroidNet,
-    build_random,
-    grey_to_rgb,
-    load_weights,
-)
-from methods.vo.nat_data import Clip, ClipConfig, ClipSampler
-from methods.vo.projective import pixel_grid, reproject
+from romeo_harness.core.config import config_to_dict
+from romeo_harness.core.errors import HarnessError
+from romeo_harness.methods.vo.ba import bundle_adjust
+from romeo_harness.methods.vo.droid_net import GRID_FACTOR, MOTION_LIMIT, CorrPyramid, DroidNet, build_random, grey_to_rgb, load_weights
+from romeo_harness.methods.vo.nat_data import Clip, ClipConfig, ClipSampler
+from romeo_harness.methods.vo.projective import pixel_grid, reproject
 
 logger = logging.getLogger(__name__)
 

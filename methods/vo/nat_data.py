@@ -29,12 +29,13 @@ from typing import Protocol
 import cv2
 import numpy as np
 
-from datasets import DATASETS
-from datasets.base import DatasetError, DatasetNotFound, Sequence
-from harness.alignment import interpolate_poses
-from harness.camera import Camera
-from harness.geometry import invert_se3, matrix_from_quat_xyzw, se3_from_rt
-from methods.vo.flow import to_grey
+from romeo_harness.run.plugins import DATASETS
+from romeo_harness.core.errors import DatasetError, DatasetNotFound
+from romeo_harness.core.sequence import Sequence
+from romeo_harness.core.association import interpolate_poses
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw, se3_from_rt
+from romeo_harness.methods.vo.flow import to_grey
 
 logger = logging.getLogger(__name__)
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import torch
 
-from methods.vo.lie import se3_adjoint, se3_inverse
+from romeo_harness.methods.vo.lie import se3_adjoint, se3_inverse
 
 # Points closer than this (in the target camera, in units of the normalised plane) are
 # behind or at the camera: they get zero weight.

@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from harness.cli import main
+from romeo_harness.cli import main
 from tests.conftest import REPO
 from tests.datasets.conftest import need
 from tests.datasets.layouts import make_kitti

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from datasets.config import load_dataset_config
-from datasets.kitti import KittiOdometry
-from harness.config import ConfigError
-from harness.registry import RegistryError
+from romeo_harness.run.dataset_config import load_dataset_config
+from romeo_harness.datasets.kitti import KittiOdometry
+from romeo_harness.core.config import ConfigError
+from romeo_harness.core.registry import RegistryError
 
 
 def test_dotlist_overrides_are_yaml_values():

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import yaml
 
-from datasets.base import DatasetError
-from datasets.euroc import EurocMav
-from harness.io import read_euroc, read_tum, write_euroc
+from romeo_harness.core.errors import DatasetError
+from romeo_harness.datasets.euroc import EurocMav
+from romeo_harness.core.formats import read_euroc, read_tum, write_euroc
 from tests.datasets.conftest import need
 from tests.datasets.layouts import write_png
 

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from harness.alignment import align, associate, fit_alignment, interpolate_poses, umeyama
-from harness.errors import AlignmentError, AssociationError
-from harness.geometry import Sim3
-from harness.trajectory import Trajectory
+from romeo_harness.core.alignment import align, fit_alignment, umeyama
+from romeo_harness.core.association import associate, interpolate_poses
+from romeo_harness.core.errors import AlignmentError, AssociationError
+from romeo_harness.core.geometry import Sim3
+from romeo_harness.core.trajectory import Trajectory
 from tests.conftest import random_sim3, random_trajectory
 
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from harness.cli import main
+from romeo_harness.cli import main
 from tests.conftest import BAD_INPUT, REPO
 
 JSON_KEYS = {"ate_rmse_m", "rte_rmse_m", "sim3_scale", "n_matched", "rpe_trans_rmse_m", "rpe_rot_rmse_deg"}

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from harness.config import ConfigError, build_config
+from romeo_harness.core.config import ConfigError, build_config
 
 
 @dataclass(frozen=True)

@@ -25,10 +25,10 @@ from evo.main_ape import ape as evo_ape  # noqa: E402
 from evo.main_rpe import rpe as evo_rpe  # noqa: E402
 from evo.tools import file_interface  # noqa: E402
 
-from harness import io  # noqa: E402
-from harness.alignment import associate  # noqa: E402
-from harness.evaluate import evaluate  # noqa: E402
-from harness.metrics import relative_error  # noqa: E402
+from romeo_harness.core import formats as io  # noqa: E402
+from romeo_harness.core.association import associate  # noqa: E402
+from romeo_harness.core.evaluate import evaluate  # noqa: E402
+from romeo_harness.core.metrics import relative_error  # noqa: E402
 
 TRANSLATION = evo_metrics.PoseRelation.translation_part
 ROTATION_DEG = evo_metrics.PoseRelation.rotation_angle_deg

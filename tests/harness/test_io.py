@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import io
-from harness.errors import FormatError
+from romeo_harness.core import formats as io
+from romeo_harness.core.errors import FormatError
 from tests.conftest import random_trajectory
 
 

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from harness.errors import TrajectoryError
-from harness.trajectory import Trajectory
+from romeo_harness.core.errors import TrajectoryError
+from romeo_harness.core.trajectory import Trajectory
 from tests.conftest import random_sim3, random_trajectory
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from datasets.base import Sequence
+from romeo_harness.core.sequence import Sequence
 from tests.helpers_sequences import make_sequence
 
 

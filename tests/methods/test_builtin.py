@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.config import ConfigError
-from harness.evaluate import evaluate
-from harness.io import write_kitti, write_tum
-from harness.runner import FrameTimer, build_method, execute_job, run_method
-from harness.store import read_estimate_trajectory
-from methods.base import MethodError, SequenceInfo, poses_at_frames
-from methods.constant_velocity import ConstantVelocity
-from methods.external import format_command
+from romeo_harness.core.config import ConfigError
+from romeo_harness.core.evaluate import evaluate
+from romeo_harness.core.formats import write_kitti, write_tum
+from romeo_harness.run.runner import FrameTimer, build_method, execute_job, run_method
+from romeo_harness.run.store import read_estimate_trajectory
+from romeo_harness.methods.base import MethodError, SequenceInfo, poses_at_frames
+from romeo_harness.methods.constant_velocity import ConstantVelocity
+from romeo_harness.methods.external import format_command
 from tests.helpers_sequences import TINY_TUM, MemoryDataset, job_for, write_tum_layout
 
 EXTERNAL_VO = Path(__file__).with_name("tiny_external_vo.py")

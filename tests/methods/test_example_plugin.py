@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.cli import main
+from romeo_harness.cli import main
 from tests.helpers_sequences import TINY_TUM, write_tum_layout
 
 REPO = Path(__file__).resolve().parents[2]

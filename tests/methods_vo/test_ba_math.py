@@ -5,9 +5,9 @@ import math
 import pytest
 import torch
 
-from methods.vo.ba import BAConfig, bundle_adjust
-from methods.vo.lie import se3_exp, se3_inverse, se3_log, so3_exp, so3_log
-from methods.vo.projective import reproject
+from romeo_harness.methods.vo.ba import BAConfig, bundle_adjust
+from romeo_harness.methods.vo.lie import se3_exp, se3_inverse, se3_log, so3_exp, so3_log
+from romeo_harness.methods.vo.projective import reproject
 
 
 
@@ -159,7 +159,7 @@ def test_depth_prior_fixes_scale():
     start = poses.clone()
     start[1:, :3, 3] *= 0.5  # wrong scale: half the translation ...
     rho0 = rho * 2.0  # ... and twice the inverse depth: the same flow
-    from methods.vo.ba import DepthPrior
+    from romeo_harness.methods.vo.ba import DepthPrior
 
     prior = DepthPrior(depth=1.0 / rho, weight=torch.full_like(rho, 1.0))
     result = bundle_adjust(start, rho0, K, ii, jj, target, torch.ones_like(target), fixed,

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from harness.camera import Camera
-from methods.vo.engine import EngineConfig, VOEngine
-from methods.vo.flow import DisFlow
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
+from romeo_harness.methods.vo.flow import DisFlow
 
 
 def test_loss_while_adding_a_keyframe_still_gives_one_pose_per_frame():

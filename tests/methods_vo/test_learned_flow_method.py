@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.runner import execute_job
+from romeo_harness.run.runner import execute_job
 from tests.helpers_sequences import job_for
 
 

@@ -9,14 +9,14 @@ import cv2
 import numpy as np
 import pytest
 
-from datasets.synthetic.render import render_depth
-from datasets.synthetic.scene import indoor_room, street_scene
-from harness.camera import Camera
-from harness.config import ConfigError, build_config
-from harness.registry import RegistryError
-from methods.base import MethodError, MethodUnavailable
-from methods.priors.mono import DPT_CONVERSION, MonoDepthConfig, make_mono_depth
-from methods.priors.noise import NOISE_PROFILES, NoiseConfig, noise_profile, noisy_depth
+from romeo_harness.datasets.synthetic.render import render_depth
+from romeo_harness.datasets.synthetic.scene import indoor_room, street_scene
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.config import ConfigError, build_config
+from romeo_harness.core.registry import RegistryError
+from romeo_harness.methods.base import MethodError, MethodUnavailable
+from romeo_harness.methods.priors.mono import DPT_CONVERSION, MonoDepthConfig, make_mono_depth
+from romeo_harness.methods.priors.noise import NOISE_PROFILES, NoiseConfig, noise_profile, noisy_depth
 
 CAMERA = Camera.from_params(160, 120, 120.0, 120.0, 79.5, 59.5)
 
@@ -191,7 +191,7 @@ def test_factory_none_and_unavailable_models(tmp_path):
     with pytest.raises(MethodUnavailable, match="Metric3D cannot be built here"):
         make_mono_depth(MonoDepthConfig(model="metric3d"), "outdoor")
     with pytest.raises(RegistryError, match="did you mean"):
-        from methods.priors.mono import MONO_DEPTH_MODELS
+        from romeo_harness.methods.priors.mono import MONO_DEPTH_MODELS
 
         MONO_DEPTH_MODELS.get("dpt_hybird")
 
@@ -346,7 +346,7 @@ def test_dpt_loads_single_files_and_refuses_foreign_layouts(tiny_dpt, tmp_path):
 
 
 def test_dpt_published_architecture_builds(transformers):
-    from methods.priors.dpt import dpt_hybrid_config
+    from romeo_harness.methods.priors.dpt import dpt_hybrid_config
 
     config = dpt_hybrid_config()
     assert config.is_hybrid and config.backbone_config.depths == [3, 4, 9]
@@ -373,7 +373,7 @@ def test_depth_anything_loader_metric_output(transformers, tmp_path):
     import torch
     from transformers import DepthAnythingForDepthEstimation
 
-    from methods.priors.depth_anything import IMAGENET_MEAN, IMAGENET_STD, network_size
+    from romeo_harness.methods.priors.depth_anything import IMAGENET_MEAN, IMAGENET_STD, network_size
 
     folder = _tiny_depth_anything(transformers, "metric", tmp_path / "da")
     model = make_mono_depth(

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from harness.config import ConfigError, build_config
-from methods.base import MethodError, MethodUnavailable
-from methods.priors.mvs import MVSConfig, OracleMVSNoise, make_mvs
+from romeo_harness.core.config import ConfigError, build_config
+from romeo_harness.methods.base import MethodError, MethodUnavailable
+from romeo_harness.methods.priors.mvs import MVSConfig, OracleMVSNoise, make_mvs
 
 H, W = 240, 320
 INTRINSICS = (260.0, 260.0, (W - 1) / 2, (H - 1) / 2)

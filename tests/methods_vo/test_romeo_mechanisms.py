@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import torch
 
-from harness.camera import Camera
-from methods.romeo.gate import AdaptiveGate, photometric_error
-from methods.romeo.guidance import GuidanceConfig, RomeoDepth, pool_inverse_depth
-from methods.romeo.mvs_trigger import mvs_condition
-from methods.vo.engine import EngineConfig, VOEngine, _Keyframe
-from methods.vo.flow import DisFlow
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
+from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth, pool_inverse_depth
+from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
+from romeo_harness.methods.vo.engine import EngineConfig, VOEngine, _Keyframe
+from romeo_harness.methods.vo.flow import DisFlow
 
 H, W, FX = 96, 128, 100.0
 DEPTH_M = 2.0

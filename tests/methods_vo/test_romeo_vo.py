@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.experiment import method_entry
-from harness.runner import execute_job, resolve_method_conf
+from romeo_harness.run.experiment import method_entry
+from romeo_harness.run.runner import execute_job, resolve_method_conf
 from tests.helpers_sequences import job_for
 
 REPO = Path(__file__).resolve().parents[2]

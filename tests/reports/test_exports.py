@@ -12,10 +12,10 @@ import cv2  # before pycolmap (environment.md: pycolmap imported first breaks PN
 import numpy as np
 import pytest
 
-from harness.export import ExportConfig, ExportError, export_run, read_record
-from harness.export.fusion import FusionConfig, PointCloud, backproject
-from harness.export.ply import read_ply_points, write_ply
-from harness.geometry import invert_se3, matrix_from_quat_xyzw
+from romeo_harness.report.export import ExportConfig, ExportError, export_run, read_record
+from romeo_harness.report.export.fusion import FusionConfig, PointCloud, backproject
+from romeo_harness.report.export.ply import read_ply_points, write_ply
+from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw
 from tests.reports.conftest import KEYFRAMES, gt_poses
 
 RRD_MAGIC = b"RRF2"  # rerun-sdk 0.41 file header (earlier releases wrote RRF0 / RRF1)
@@ -175,12 +175,12 @@ def test_unfinished_record_and_wrong_sequence_are_refused(gt_depth_record, tum_s
 
 def test_cli_exports_and_reports_errors_in_one_line(gt_depth_record, tmp_path) -> None:
     out = tmp_path / "cli"
-    ok = subprocess.run([sys.executable, "-m", "harness.export", "--record", str(gt_depth_record),
+    ok = subprocess.run([sys.executable, "-m", "harness", "export", "--record", str(gt_depth_record),
                          "--out", str(out), "--image-stride", "4"],
                         cwd=REPO, capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     assert (out / "points.ply").is_file() and (out / "recording.rrd").is_file()
-    bad = subprocess.run([sys.executable, "-m", "harness.export", "--record",
+    bad = subprocess.run([sys.executable, "-m", "harness", "export", "--record",
                           str(tmp_path / "none"), "--out", str(out)],
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.startswith("error: ") and "run.json" in bad.stderr

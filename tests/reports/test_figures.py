@@ -13,20 +13,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from harness.export.record import ExportError, read_record, sequence_records
-from harness.figures import (
-    FigureError,
-    plot_error_along_trajectory,
-    plot_residual_flow,
-    plot_trajectories_top_down,
-    save_figure,
-    write_sequence_figures,
-)
-from harness.figures.plane import top_down_plane
-from harness.figures.plots import align_to_gt
-from harness.figures.sequence import residuals_of
-from harness.geometry import se3_from_rt
-from harness.trajectory import Trajectory
+from romeo_harness.report.export.record import ExportError, read_record, sequence_records
+from romeo_harness.report.figures import FigureError, plot_error_along_trajectory, plot_residual_flow, plot_trajectories_top_down, save_figure, write_sequence_figures
+from romeo_harness.report.figures.plane import top_down_plane
+from romeo_harness.report.figures.plots import align_to_gt
+from romeo_harness.report.figures.sequence import residuals_of
+from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.trajectory import Trajectory
 from tests.reports.conftest import DATASET, SEQUENCE
 
 REPO = Path(__file__).resolve().parents[2]
@@ -151,7 +144,7 @@ def test_cli_skips_the_residual_figure_of_runs_without_diagnostics(tiny_store: P
     rel = Path("runs") / DATASET / SEQUENCE / "gt_noisy" / "trial_0"
     shutil.copytree(tiny_store / rel, store / rel)
     out = tmp_path / "cli"
-    ok = subprocess.run([sys.executable, "-m", "harness.figures", "--store", str(store),
+    ok = subprocess.run([sys.executable, "-m", "harness", "figures", "--store", str(store),
                          "--out", str(out)], cwd=REPO, capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     assert "residual_flow skipped (no run records diagnostics residual_flow_px)" in ok.stdout
@@ -159,7 +152,7 @@ def test_cli_skips_the_residual_figure_of_runs_without_diagnostics(tiny_store: P
         assert_real_png(out / DATASET / SEQUENCE / f"fig_{name}.png")
         assert_real_pdf(out / DATASET / SEQUENCE / f"fig_{name}.pdf")
     assert not (out / DATASET / SEQUENCE / "fig_residual_flow.png").exists()
-    bad = subprocess.run([sys.executable, "-m", "harness.figures", "--store", str(store),
+    bad = subprocess.run([sys.executable, "-m", "harness", "figures", "--store", str(store),
                           "--out", str(out), "--sequence", SEQUENCE],
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr == "error: --sequence needs --dataset\n"

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from datasets.base import Frame
-from harness.camera import Camera
-from methods.base import Estimate, RunStatus, SequenceInfo, VOMethod, hold_invalid
+from romeo_harness.core.sequence import Frame
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod, hold_invalid
 from tests.helpers_sequences import smooth_gt
 
 SCRIPTED = "tests.runner.fault_methods:Scripted"

@@ -7,9 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from harness.cli import main
-from harness.io import read_tum
-from methods import METHODS
+from romeo_harness.cli import main
+from romeo_harness.core.formats import read_tum
+from romeo_harness.run.plugins import METHODS
 from tests.helpers_sequences import TINY_TUM, write_tum_layout
 
 REPO = Path(__file__).resolve().parents[2]

@@ -8,16 +8,9 @@ from typing import Literal
 
 import pytest
 
-from harness.config import (
-    ConfigError,
-    build_config,
-    config_hash,
-    config_to_dict,
-    deep_merge,
-    import_target,
-    load_yaml,
-    parse_dotlist,
-)
+from romeo_harness.core.config import ConfigError, build_config, config_hash, config_to_dict, import_target
+from romeo_harness.run.config_files import deep_merge, parse_dotlist
+from romeo_harness.run.config_files import load_yaml
 
 
 @dataclass(frozen=True)
@@ -91,10 +84,10 @@ def test_config_hash_ignores_key_order() -> None:
 
 
 def test_import_target_forms(tmp_path: Path) -> None:
-    assert import_target("harness.config:deep_merge") is deep_merge
+    assert import_target("romeo_harness.run.config_files:deep_merge") is deep_merge
     (tmp_path / "plug.py").write_text("VALUE = 42\n")
     assert import_target(f"{tmp_path / 'plug.py'}:VALUE") == 42
     with pytest.raises(ConfigError, match="has no attribute 'NOPE'"):
-        import_target("harness.config:NOPE")
+        import_target("romeo_harness.core.config:NOPE")
     with pytest.raises(ConfigError, match="must look like"):
-        import_target("harness.config")
+        import_target("romeo_harness.core.config")

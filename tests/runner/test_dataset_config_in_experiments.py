@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from harness.experiment import DatasetEntry, ExperimentConfig, plan
+from romeo_harness.run.experiment import DatasetEntry, ExperimentConfig, plan
 from tests.helpers_sequences import write_tum_layout
 
 
@@ -21,7 +21,7 @@ def test_real_dataset_entries_get_the_dataset_yaml(tmp_path: Path) -> None:
 
 
 def test_synthetic_suite_entries_keep_their_own_options(tmp_path: Path, tiny_suite, monkeypatch) -> None:
-    from harness import experiment
+    from romeo_harness.run import experiment
 
     monkeypatch.setattr(experiment, "dataset_roots", lambda _conf: {"tum_rgbd": tiny_suite["tum_rgbd"]})
     conf = ExperimentConfig(name="t", methods=("constant_velocity",), out=tmp_path / "out",

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.executors import LocalExecutor, RayExecutor
-from harness.store import read_run
+from romeo_harness.run.executors import LocalExecutor, RayExecutor
+from romeo_harness.run.store import read_run
 from tests.helpers_sequences import job_for
 from tests.runner.fault_methods import SCRIPTED
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from harness.config import ConfigError
-from harness.experiment import load_experiment, plan, run_experiment, summary_table
-from harness.store import ConfigMismatch
+from romeo_harness.core.config import ConfigError
+from romeo_harness.run.experiment import load_experiment, plan, run_experiment, summary_table
+from romeo_harness.run.store import ConfigMismatch
 from tests.helpers_sequences import MEMORY, TINY_TUM
 from tests.runner.conftest import scripted
 

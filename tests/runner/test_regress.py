@@ -6,8 +6,8 @@ from pathlib import Path
 
 import yaml
 
-from harness.cli import main
-from harness.regress import Baseline, Tolerance, compare
+from romeo_harness.cli import main
+from romeo_harness.run.regress import Baseline, Tolerance, compare
 
 
 def test_update_then_pass_then_fail(write_experiment, tmp_path: Path, capsys) -> None:

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from harness.config import ConfigError
-from harness.experiment import _expand_root
-from harness.report_index import write_index
+from romeo_harness.core.config import ConfigError
+from romeo_harness.run.experiment import _expand_root
+from romeo_harness.report.index import write_index
 
 
 def test_index_links_tables_and_figures_by_folder(tmp_path: Path) -> None:

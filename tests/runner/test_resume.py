@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from harness.store import ResultsStore, read_run
+from romeo_harness.run.store import ResultsStore, read_run
 from tests.runner.conftest import scripted
 
 REPO = Path(__file__).resolve().parents[2]

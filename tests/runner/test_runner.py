@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from harness.runner import execute_job
-from harness.store import ConfigMismatch, read_run
-from methods.base import Estimate
-from methods.constant_velocity import ConstantVelocity
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.store import ConfigMismatch, read_run
+from romeo_harness.methods.base import Estimate
+from romeo_harness.methods.constant_velocity import ConstantVelocity
 from tests.helpers_sequences import job_for
 from tests.runner.fault_methods import SCRIPTED
 
@@ -81,7 +81,7 @@ def test_failures_and_losses_are_records(tmp_path: Path) -> None:
 
 
 def test_nan_poses_fail_the_run_and_the_experiment_completes(tmp_path: Path) -> None:
-    from harness.executors import LocalExecutor
+    from romeo_harness.run.executors import LocalExecutor
 
     jobs = [job_for(tmp_path / "nan", SCRIPTED, {"nan_at_frame": 3}, tag="nan"),
             job_for(tmp_path / "ok", SCRIPTED, {}, tag="ok")]

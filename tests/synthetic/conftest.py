@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from datasets.synthetic.suite import generate_suite, plan_suite
+from romeo_harness.datasets.synthetic.suite import generate_suite, plan_suite
 
 
 @pytest.fixture(scope="session")

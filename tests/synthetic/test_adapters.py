@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from datasets import DATASETS
-from datasets.synthetic.layouts.base import us_stamp_text
-from datasets.synthetic.layouts.kitti import cam2_from_cam0
-from datasets.synthetic.suite import DATASET_KEYS, plan_videos
-from harness.geometry import invert_se3
+from romeo_harness.run.plugins import DATASETS
+from romeo_harness.datasets.synthetic.layouts.base import us_stamp_text
+from romeo_harness.datasets.synthetic.layouts.kitti import cam2_from_cam0
+from romeo_harness.datasets.synthetic.suite import DATASET_KEYS, plan_videos
+from romeo_harness.core.geometry import invert_se3
 
 EXPECTED_SEQUENCES = {"cambridge": 2}
 POSE_ATOL = 1e-9  # on every entry of the 4x4 world_from_cam
@@ -105,8 +105,8 @@ DEPTH_QUANTUM_M = {"tum_rgbd": 1 / 5000, "eth3d": 1 / 5000}  # others: sidecar, 
 def test_every_layout_carries_gt_depth(key, tiny_suite, tiny_specs):
     """Native depth (TUM, ETH3D) or the sidecar depth of the others: the generator's exact
     z-depth to within the file's quantisation, sky and out-of-range as 0."""
-    from datasets.synthetic.oracle import depth_map
-    from datasets.synthetic.suite import build_scene
+    from romeo_harness.datasets.synthetic.oracle import depth_map
+    from romeo_harness.datasets.synthetic.suite import build_scene
 
     spec = tiny_specs[key]
     adapter = _adapter(key, tiny_suite / key)

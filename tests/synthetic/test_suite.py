@@ -9,17 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from datasets.synthetic.suite import (
-    MARKER,
-    SuiteError,
-    generate_suite,
-    generate_unit,
-    is_complete,
-    load_config,
-    plan_suite,
-    unit_dir,
-)
-from harness.cli import main
+from romeo_harness.datasets.synthetic.suite import MARKER, SuiteError, generate_suite, generate_unit, is_complete, load_config, plan_suite, unit_dir
+from romeo_harness.cli import main
 
 
 def _files(root: Path) -> list[str]:

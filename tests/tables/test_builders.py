@@ -8,16 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness.tables.analysis_table import (
-    build_ablation_table,
-    build_depth_table,
-    build_efficiency_table,
-)
-from harness.tables.layout import PAPER_SUFFIX, TableOptions, mean_cell, published_cells
-from harness.tables.model import Cell
-from harness.tables.published import load_paper_table
-from harness.tables.records import RecordsError, dataset_cells
-from harness.tables.vo_table import build_slam_table, build_vo_table
+from romeo_harness.report.tables.analysis_table import build_ablation_table, build_depth_table, build_efficiency_table
+from romeo_harness.report.tables.layout import PAPER_SUFFIX, TableOptions, mean_cell, published_cells
+from romeo_harness.report.tables.model import Cell
+from romeo_harness.report.tables.published import load_paper_table
+from romeo_harness.report.tables.records import RecordsError, dataset_cells
+from romeo_harness.report.tables.vo_table import build_slam_table, build_vo_table
 
 
 def _records(rows: list[tuple]) -> pd.DataFrame:

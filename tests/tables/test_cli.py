@@ -10,21 +10,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import harness.cli
-from harness.store import ResultsStore, RunKey, write_record
-from harness.tables import cli as table_cli
-from harness.tables.published import DATASET_KEYS
-from harness.tables.render import FORMATS
+import romeo_harness.cli
+from romeo_harness.run.store import ResultsStore, RunKey, write_record
+from romeo_harness.cli import table as table_cli
+from romeo_harness.report.tables.published import DATASET_KEYS
+from romeo_harness.report.tables.render import FORMATS
 from tests.tables.helpers import check_latex_structure
 
 
 @pytest.fixture
-def main(monkeypatch):
-    """harness.cli.main with the table command registered."""
-    if "harness.tables.cli" not in harness.cli.COMMAND_MODULES:
-        monkeypatch.setattr(harness.cli, "COMMAND_MODULES",
-                            (*harness.cli.COMMAND_MODULES, "harness.tables.cli"))
-    return harness.cli.main
+def main():
+    """The CLI's main; it imports the table verb's module when that verb runs."""
+    return romeo_harness.cli.main
 
 
 def _write_run(store: ResultsStore, tag: str, dataset: str, sequence: str, trial: int,

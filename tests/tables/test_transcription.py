@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from harness.config import REPO_ROOT
-from harness.tables.published import DATASET_KEYS, load_paper_tables
+from romeo_harness.core.config import REPO_ROOT
+from romeo_harness.report.tables.published import DATASET_KEYS, load_paper_tables
 
 TEX = REPO_ROOT.parent / "shared" / "docs" / "romeo-paper.tex"
 # The tabulars of the .tex in document order.

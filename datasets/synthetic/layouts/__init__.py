@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from datasets.synthetic.layouts.base import LayoutWriter, Video
-from datasets.synthetic.layouts.cambridge import CambridgeWriter
-from datasets.synthetic.layouts.eth3d import Eth3dWriter
-from datasets.synthetic.layouts.euroc import EurocWriter
-from datasets.synthetic.layouts.four_seasons import FourSeasonsWriter
-from datasets.synthetic.layouts.kitti import KittiWriter
-from datasets.synthetic.layouts.tum_rgbd import TumRgbdWriter
+from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video
+from romeo_harness.datasets.synthetic.layouts.cambridge import CambridgeWriter
+from romeo_harness.datasets.synthetic.layouts.eth3d import Eth3dWriter
+from romeo_harness.datasets.synthetic.layouts.euroc import EurocWriter
+from romeo_harness.datasets.synthetic.layouts.four_seasons import FourSeasonsWriter
+from romeo_harness.datasets.synthetic.layouts.kitti import KittiWriter
+from romeo_harness.datasets.synthetic.layouts.tum_rgbd import TumRgbdWriter
 
 WRITERS: dict[str, type[LayoutWriter]] = {
     w.key: w

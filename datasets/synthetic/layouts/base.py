@@ -12,9 +12,9 @@ from typing import ClassVar
 import cv2
 import numpy as np
 
-from datasets.base import SIDECAR_DEPTH_SCALE, sidecar_depth_path
+from romeo_harness.datasets.base import SIDECAR_DEPTH_SCALE, sidecar_depth_path
 
-from harness.camera import Camera
+from romeo_harness.core.camera import Camera
 
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3]  # fixed: same pixels -> same bytes
 TUM_DEPTH_FACTOR = 5000.0  # TUM RGB-D and ETH3D: uint16 = depth_m * 5000

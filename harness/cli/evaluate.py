@@ -1,0 +1,103 @@
+"""``evaluate``: ATE / RTE / RPE / KITTI errors of one estimate file against a reference.
+
+Imports only the evaluation core, so scoring a file costs the parse and the maths, not
+the rest of the project.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from romeo_harness.core.association import DEFAULT_MAX_DT_S
+from romeo_harness.core.evaluate import EvalSettings, evaluate
+from romeo_harness.core.formats import FORMATS, read_trajectory
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    _add_evaluate(sub)
+
+
+def _add_evaluate(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "evaluate",
+        help="ATE / RTE / RPE / KITTI errors of an estimate against a reference",
+        description="Associate by timestamp once, then compute every metric from it.",
+    )
+    p.add_argument("--ref", required=True, help="reference (ground-truth) trajectory file")
+    p.add_argument("--est", required=True, help="estimated trajectory file")
+    p.add_argument("--ref-format", choices=FORMATS, default="tum")
+    p.add_argument("--est-format", choices=FORMATS, default="tum")
+    p.add_argument("--ref-times", help="KITTI times.txt for the reference (else frame index)")
+    p.add_argument("--est-times", help="KITTI times.txt for the estimate (else frame index)")
+    p.add_argument(
+        "--max-dt",
+        type=float,
+        default=DEFAULT_MAX_DT_S,
+        help=f"max |t_ref - t_est| in seconds for a match (default {DEFAULT_MAX_DT_S}: half a "
+        "frame at 50 Hz, evo's default, so numbers compare with published ones)",
+    )
+    p.add_argument("--offset", type=float, default=0.0, help="seconds added to estimate stamps")
+    p.add_argument(
+        "--interpolate", action="store_true", help="interpolate the reference at estimate stamps"
+    )
+    p.add_argument("--align-num-frames", type=int, help="fit alignments on the first N matches")
+    p.add_argument("--rpe-delta", type=float, default=1.0)
+    p.add_argument("--rpe-unit", choices=("frames", "m"), default="frames")
+    p.add_argument("--rpe-all-pairs", action="store_true", help="overlapping RPE pairs")
+    p.add_argument(
+        "--duplicates",
+        choices=("error", "first"),
+        default="error",
+        help="repeated timestamps in a file: an error (default) or keep the first",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_run_evaluate)
+
+
+def _run_evaluate(args: argparse.Namespace) -> int:
+    ref = read_trajectory(args.ref, args.ref_format, args.ref_times, args.duplicates)
+    est = read_trajectory(args.est, args.est_format, args.est_times, args.duplicates)
+    settings = EvalSettings(
+        max_dt_s=args.max_dt,
+        offset_s=args.offset,
+        interpolate=args.interpolate,
+        align_num_frames=args.align_num_frames,
+        rpe_delta=args.rpe_delta,
+        rpe_delta_unit=args.rpe_unit,
+        rpe_all_pairs=args.rpe_all_pairs,
+    )
+    record = evaluate(ref=ref, est=est, settings=settings)
+    if args.json:
+        print(json.dumps({"ref": args.ref, "est": args.est, **record}))
+    else:
+        print(format_summary(record))
+    return 0
+
+
+def format_summary(record: dict) -> str:
+    """A readable multi-line summary of an evaluation record."""
+    rpe_unit = record["settings"]["rpe_delta_unit"]
+    rpe_delta = record["settings"]["rpe_delta"]
+    lines = [
+        f"matched {record['n_matched']} of {record['n_est']} estimate poses "
+        f"({record['n_ref']} reference poses, max dt {record['settings']['max_dt_s']} s)",
+        f"ATE  (SE3-aligned)  rmse {record['ate_rmse_m']:.6f} m   mean {record['ate_mean_m']:.6f}"
+        f"   median {record['ate_median_m']:.6f}   max {record['ate_max_m']:.6f}",
+        f"RTE  (Sim3-aligned) rmse {record['rte_rmse_m']:.6f} m   mean {record['rte_mean_m']:.6f}"
+        f"   median {record['rte_median_m']:.6f}   max {record['rte_max_m']:.6f}",
+        f"Sim3 scale          {record['sim3_scale']:.6f}",
+        f"RPE  (delta {rpe_delta:g} {rpe_unit}, {record['rpe_n_pairs']} pairs) "
+        f"trans rmse {record['rpe_trans_rmse_m']:.6f} m   rot rmse {record['rpe_rot_rmse_deg']:.6f} deg",
+    ]
+    if record["kitti_t_rel_pct"] is not None:
+        lines.append(
+            f"KITTI devkit        t_rel {record['kitti_t_rel_pct']:.4f} %   "
+            f"r_rel {record['kitti_r_rel_deg_per_100m']:.4f} deg/100m "
+            f"({record['kitti_n_segments']} segments)"
+        )
+    else:
+        lines.append(
+            f"KITTI devkit        -- (reference path {record['ref_path_length_m']:.1f} m < 100 m)"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,48 @@
+"""``python -m harness synth``: write the synthetic suite in the six native layouts."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from romeo_harness.datasets.synthetic.suite import DATASET_KEYS, generate_units, load_config, plan_suite
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "synth",
+        help="generate the synthetic pseudo-benchmarks (six native layouts, exact ground truth)",
+        description="Write configs/synthetic/suite.yaml's variant under --out; complete sequences "
+        "are skipped, interrupted ones redone. Same seed -> byte-identical files.",
+    )
+    p.add_argument("--variant", choices=("tiny", "bench"), default="tiny")
+    p.add_argument("--out", required=True, type=Path, help="output root, one folder per dataset")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", type=Path, help="suite YAML (default configs/synthetic/suite.yaml)")
+    p.add_argument("--workers", type=int, default=1, help="sequences made in parallel processes")
+    p.add_argument("--contact-sheet", type=Path, metavar="PNG",
+                   help="afterwards, write a few frames of every sequence (read back through "
+                   "the adapters) to this PNG, to look at")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    specs = plan_suite(args.variant, args.seed, load_config(args.config))
+    start = time.perf_counter()
+    written = 0
+    for _spec, was_written in tqdm(generate_units(specs, args.out, args.workers), total=len(specs),
+                                   desc=f"synth {args.variant}", unit="seq"):
+        written += was_written
+    elapsed = time.perf_counter() - start
+    print(f"{written} written, {len(specs) - written} already complete, {elapsed:.1f} s")
+    for key in DATASET_KEYS:
+        if any(spec.dataset == key for spec in specs):
+            print(f"{key}: {args.out / key}")
+    if args.contact_sheet is not None:
+        from romeo_harness.report.contact_sheet import write_contact_sheet
+
+        print(f"contact sheet: {write_contact_sheet(args.out, args.contact_sheet)}")
+    return 0

@@ -1,0 +1,222 @@
+"""Subcommand ``table``: the paper's tables from results or from the paper's own numbers.
+
+``python -m harness table vo|slam|ablation|efficiency|depth --records PAPER|RESULTS_DIR
+--out DIR [--with-paper]`` writes ``DIR/<name>.md``, ``.tex``, ``.csv`` and the CSV's
+``.provenance.json``; ``python -m harness table paper-check`` lists where the paper's
+numbers disagree with each other and compares that with configs/paper/discrepancies.yaml.
+Argument parsing only: the work is in ``harness.tables``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib
+import logging
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from romeo_harness.core.config import REPO_ROOT
+from romeo_harness.run.config_files import config_dirs, load_yaml
+from romeo_harness.core.errors import HarnessError
+
+if TYPE_CHECKING:
+    from romeo_harness.report.tables.model import Table
+
+logger = logging.getLogger(__name__)
+
+PAPER = "PAPER"
+EXIT_DISCREPANCY = 1
+FORMATS = ("md", "tex", "csv")  # harness.tables.render.FORMATS, without importing pandas
+DATASET_KEYS = ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd")
+# kind -> (the paper's table it follows, its builder, help). Builders are imported when a
+# table is built, so that `python -m harness <other command>` does not import pandas.
+KINDS: dict[str, tuple[str, str, str]] = {
+    "vo": ("vo_main", "romeo_harness.report.tables.vo_table:build_vo_table",
+           "the main VO table (tab:result_VO_main)"),
+    "slam": ("slam_main", "romeo_harness.report.tables.vo_table:build_slam_table",
+             "the main SLAM table (tab:result_SLAM_main)"),
+    "ablation": ("ablation", "romeo_harness.report.tables.analysis_table:build_ablation_table",
+                 "the ablation table (tab:ablation)"),
+    "efficiency": ("efficiency", "romeo_harness.report.tables.analysis_table:build_efficiency_table",
+                   "the efficiency table (tab:efficiency)"),
+    "depth": ("depth_compare", "romeo_harness.report.tables.analysis_table:build_depth_table",
+              "the mono depth prior comparison (tab:depth_compare)"),
+}
+PER_SEQUENCE_KINDS = ("vo", "slam")  # the paper publishes per-sequence numbers for these
+
+
+class TableCommandError(HarnessError):
+    """The table command's arguments are unusable."""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "table",
+        help="the paper's tables (VO, SLAM, ablation, efficiency, depth) from results",
+        description="Build one of the paper's tables from a results folder or from the "
+        "paper's own numbers (PAPER), optionally with the published rows beside, and write "
+        "it as Markdown, LaTeX and CSV with its provenance.",
+    )
+    kinds = p.add_subparsers(dest="table_kind", required=True, metavar="KIND")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--records", required=True, metavar="PAPER|RESULTS_DIR",
+                        help="PAPER: the paper's per-sequence appendix numbers (vo, slam) or "
+                        "its own dataset cells (the other tables); else an experiment's out "
+                        "folder holding runs/<dataset>/<sequence>/<tag>/trial_<k>/")
+    common.add_argument("--out", required=True, help="folder for the table files")
+    common.add_argument("--with-paper", action="store_true",
+                        help="add the published rows, marked (paper)")
+    common.add_argument("--methods", help="comma-separated method tags, in row order "
+                        "(default: every method of the records)")
+    common.add_argument("--name", help="file stem (default: KIND, or KIND_from_paper with "
+                        "--records PAPER)")
+    common.add_argument("--formats", default=",".join(FORMATS),
+                        help=f"comma-separated, from {', '.join(FORMATS)}")
+    common.add_argument("--complete", action="store_true",
+                        help="a dataset's cell needs every sequence listed in "
+                        "configs/datasets/<key>.yaml (else n/a)")
+    for kind, (_, _, text) in KINDS.items():
+        q = kinds.add_parser(kind, parents=[common], help=text, description=f"Build {text}.")
+        q.set_defaults(func=_run_table, kind=kind)
+    check = kinds.add_parser(
+        "paper-check",
+        help="where the paper's numbers disagree with each other, against the known list",
+        description="Exit status 1 when the discrepancies found differ from "
+        "configs/paper/discrepancies.yaml.",
+    )
+    check.set_defaults(func=_run_paper_check)
+
+
+def dataset_sequences() -> dict[str, list[str]]:
+    """Dataset key -> the paper's sequence list, from configs/datasets/<key>.yaml."""
+    out = {}
+    for key in DATASET_KEYS:
+        path = next((d / "datasets" / f"{key}.yaml" for d in config_dirs()
+                     if (d / "datasets" / f"{key}.yaml").is_file()), None)
+        if path is None:
+            raise TableCommandError(f"configs/datasets/{key}.yaml not found (needed by --complete)")
+        sequences = load_yaml(path).get("sequences")
+        if not isinstance(sequences, list) or not sequences:
+            raise TableCommandError(f"{path}: expected a non-empty `sequences` list")
+        out[key] = [str(s) for s in sequences]
+    return out
+
+
+def _formats(text: str) -> list[str]:
+    formats = [f.strip() for f in text.split(",") if f.strip()]
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise TableCommandError(f"--formats {text!r}: expected some of {', '.join(FORMATS)}")
+    return formats
+
+
+def _command(args: argparse.Namespace) -> str:
+    parts = ["python -m harness table", args.kind, "--records", args.records, "--out", args.out]
+    parts += ["--with-paper"] if args.with_paper else []
+    parts += ["--methods", args.methods] if args.methods else []
+    parts += ["--complete"] if args.complete else []
+    return " ".join(parts)
+
+
+def _paper_files() -> dict[str, str]:
+    paper_dir = REPO_ROOT / "configs" / "paper"
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()[:16]
+            for p in sorted(paper_dir.glob("*.yaml"))}
+
+
+def _provenance(args: argparse.Namespace, source: dict[str, Any], alignment: str) -> dict[str, Any]:
+    from romeo_harness.run.runner import collect_provenance
+
+    prov = collect_provenance()
+    machine = prov["machine"]
+    return {
+        "command": _command(args),
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "git_commit": prov["git_commit"],
+        "git_dirty": prov["git_dirty"],
+        **source,
+        "alignment": alignment,
+        "paper_files_sha256": _paper_files(),
+        "python": prov["python"],
+        "packages": prov["packages"],
+        "machine": f"{machine['processor']}, {machine['cpu_count']} CPUs, {machine['platform']}",
+    }
+
+
+def build_from_args(args: argparse.Namespace) -> "Table":
+    """The table the arguments ask for, provenance included."""
+    from romeo_harness.report.tables.layout import TableOptions, published_cells
+    from romeo_harness.report.tables.published import load_paper_table, paper_records
+    from romeo_harness.report.tables.records import store_attributes, store_oracles, store_provenance, store_records
+
+    spec_name, target, _ = KINDS[args.kind]
+    module, name = target.split(":")
+    build = getattr(importlib.import_module(module), name)
+    spec = load_paper_table(spec_name)
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
+    sequences = dataset_sequences() if args.complete else None
+    if args.records == PAPER:
+        if args.kind in PER_SEQUENCE_KINDS:
+            label = ("recomputed by this harness from the paper's per-sequence appendix "
+                     "tables (configs/paper/per_sequence_*.yaml)")
+            source = {"records": "PAPER: configs/paper/per_sequence_*.yaml"}
+            inputs: dict[str, Any] = {"records": paper_records()}
+        else:
+            label = (f"the paper's own dataset cells of {spec.label} (it publishes no "
+                     "per-sequence numbers for this table)"
+                     + ("; mean columns recomputed here"
+                        if any(c.mean_of for c in spec.columns) else ""))
+            source = {"records": f"PAPER: configs/paper/{spec.path.name}"}
+            inputs = {"cells": published_cells(spec)}
+        methods = methods or spec.methods()
+        alignment = ("as published: RTE after Sim(3) (scale) alignment, ATE after SE(3) "
+                     "alignment without scale (paper, Sec. Experiments, Metrics)")
+    else:
+        root = Path(args.records)
+        label = f"results in {root}"
+        source = store_provenance(root)
+        inputs = {"records": store_records(root)}
+        alignment = ("RTE = rte_rmse_m (Sim(3) Umeyama), ATE = ate_rmse_m (SE(3) Umeyama); "
+                     f"record alignment modes: {', '.join(source['record_alignment_modes'])}")
+    oracles = store_oracles(Path(args.records)) if "records" in inputs else {}
+    attributes = store_attributes(Path(args.records), oracles) if "records" in inputs else None
+    options = TableOptions(methods=methods, with_paper=args.with_paper, records_label=label,
+                           oracles=oracles, attributes=attributes)
+    if "cells" in inputs:
+        table = build(cells=inputs["cells"], options=options)
+    else:
+        table = build(inputs["records"], options=options, sequences=sequences)
+    return table.with_provenance(_provenance(args, source, alignment))
+
+
+def _run_table(args: argparse.Namespace) -> int:
+    from romeo_harness.report.tables.render import write_table
+
+    formats = _formats(args.formats)
+    table = build_from_args(args)
+    stem = args.name or (f"{args.kind}_from_paper" if args.records == PAPER else args.kind)
+    paths = write_table(table, args.out, stem, formats)
+    n_ours = sum(r.source == "records" for r in table.rows)
+    print(f"{table.name}: {n_ours} rows from {args.records}"
+          + (f", {len(table.rows) - n_ours} published rows" if args.with_paper else ""))
+    for path in paths:
+        print(f"  {path}")
+    return 0
+
+
+def _run_paper_check(args: argparse.Namespace) -> int:
+    from romeo_harness.report.tables.consistency import check_paper
+
+    found, problems = check_paper()
+    for check, items in found.items():
+        print(f"{check}: {len(items)} discrepanc{'y' if len(items) == 1 else 'ies'}")
+        for item in items:
+            print(f"  {item.describe()}")
+    for problem in problems:
+        print(f"error: {problem}")
+    if problems:
+        return EXIT_DISCREPANCY
+    print("the discrepancies match configs/paper/discrepancies.yaml")
+    return 0

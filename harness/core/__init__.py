@@ -1,0 +1,1 @@
+"""The evaluation core: trajectories, formats, association, alignment, metrics. numpy/scipy only."""

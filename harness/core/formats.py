@@ -1,0 +1,375 @@
+"""Trajectory readers and writers: TUM, KITTI and EuRoC. The only place these formats are parsed.
+
+Every reader returns a :class:`~harness.trajectory.Trajectory` or raises
+:class:`~harness.errors.FormatError` naming the file, the 1-based line and what was
+expected. Real files are messy, so readers accept what the field writes:
+
+- comment lines starting with ``#`` (and a CSV header line without ``#``), blank lines,
+  CRLF line ends, comma or whitespace separators;
+- KITTI files with a leading frame-index column (13 values, as kitti-odom-eval writes);
+- EuRoC stamps written as ``1403715274312143104.0000000000``.
+
+Quaternions are normalised when converted to rotation matrices, but one whose norm is
+off by more than ``QUAT_NORM_TOL`` is an error: that is a corrupted line, not rounding.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from romeo_harness.core.errors import FormatError, TrajectoryError
+from romeo_harness.core.geometry import matrix_from_quat_xyzw, quat_xyzw_from_matrix, se3_from_rt, wxyz_to_xyzw
+from romeo_harness.core.trajectory import Trajectory, first_bad_rotation
+
+FORMATS = ("tum", "kitti", "euroc")
+
+# Four printed decimals (TUM ground truth) put the norm within ~2e-4 of 1.
+QUAT_NORM_TOL = 1e-3
+# A seconds stamp above this is a nanosecond (or millisecond) stamp in the wrong file:
+# 1e11 s is year 5138, while Unix time in ns is ~1.4e18 and in ms ~1.4e12.
+MAX_PLAUSIBLE_SECONDS = 1e11
+
+_SPLIT = re.compile(r"[,\s]+")
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise FormatError(path, None, "file not found") from None
+    except UnicodeDecodeError as exc:
+        raise FormatError(path, None, f"not a text file ({exc.reason})") from None
+    except OSError as exc:
+        raise FormatError(path, None, f"cannot read ({exc.strerror})") from None
+
+
+def _data_lines(text: str) -> tuple[list[int], list[str]]:
+    """(1-based line numbers, stripped text) of the non-comment, non-blank lines."""
+    numbers, lines = [], []
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if stripped and stripped[0] not in "#%":
+            numbers.append(number)
+            lines.append(stripped)
+    return numbers, lines
+
+
+def _tokens(line: str) -> list[str]:
+    return [tok for tok in _SPLIT.split(line) if tok]
+
+
+def _is_header(tokens: list[str]) -> bool:
+    """A header line without '#': no token is a number (a malformed data line has some)."""
+    return not any(is_float(tok) for tok in tokens)
+
+
+def _parse_table(
+    path: Path, expected: str, columns: tuple[int, ...], skip_header: bool = True
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Parse data lines into a float array; every row must have one of ``columns`` counts.
+
+    Returns (values (N, C), 1-based line numbers (N,), the stripped data lines). With
+    ``columns`` ending in -1, rows may be wider and only the first columns are kept.
+    numpy's C parser reads well-formed files; only when it refuses one does the
+    line-by-line parser run, to say exactly where and why.
+    """
+    numbers, lines = _data_lines(_read_text(path))
+    if skip_header and lines and _is_header(_tokens(lines[0])):
+        numbers, lines = numbers[1:], lines[1:]
+    if not lines:
+        raise FormatError(path, None, f"no poses found; expected lines '{expected}'")
+    open_ended = columns[-1] == -1
+    allowed = [c for c in columns if c != -1]
+    width = len(_tokens(lines[0]))
+    if (not open_ended and width not in allowed) or width < min(allowed):
+        raise FormatError(path, numbers[0], f"{width} values, expected '{expected}'")
+    keep = width if not open_ended else max(min(allowed), min(width, max(allowed)))
+    try:
+        delimiter = "," if "," in lines[0] else None
+        values = np.loadtxt(lines, delimiter=delimiter, comments=None, ndmin=2, dtype=np.float64)
+        if values.shape != (len(lines), width):
+            raise ValueError("shape")
+    except ValueError:
+        values = _parse_rows(path, numbers, lines, width, expected)
+    values = values[:, :keep]
+    bad = np.flatnonzero(~np.isfinite(values).all(axis=1))
+    if bad.size:
+        raise FormatError(path, numbers[bad[0]], "NaN or infinite value; poses must be finite")
+    return values, np.asarray(numbers), lines
+
+
+def _parse_rows(path: Path, numbers: list[int], lines: list[str], width: int, expected: str) -> np.ndarray:
+    """Line-by-line parse that raises at the first bad line."""
+    values = np.empty((len(lines), width))
+    for i, (number, line) in enumerate(zip(numbers, lines)):
+        tokens = _tokens(line)
+        if len(tokens) != width:
+            raise FormatError(
+                path, number, f"{len(tokens)} values, expected {width} like line {numbers[0]}"
+            )
+        try:
+            values[i] = [float(tok) for tok in tokens]
+        except ValueError:
+            bad = next(tok for tok in tokens if not is_float(tok))
+            raise FormatError(path, number, f"'{bad}' is not a number; expected '{expected}'") from None
+    return values
+
+
+def is_float(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def _check_stamps(
+    path: Path, stamps: np.ndarray, lines: np.ndarray, unit_hint: str, duplicates: str = "error"
+) -> np.ndarray:
+    """Validate stamps; return the row mask to keep (drops repeated stamps if asked).
+
+    Real files repeat stamps (TUM's own fr2/desk ground truth does at line 10863), so
+    ``duplicates="first"`` keeps the first of equal stamps; the default is an error.
+    """
+    too_big = np.flatnonzero(np.abs(stamps) > MAX_PLAUSIBLE_SECONDS)
+    if too_big.size:
+        raise FormatError(
+            path,
+            lines[too_big[0]],
+            f"timestamp {stamps[too_big[0]]:.0f} looks like nanoseconds, but {unit_hint}",
+        )
+    if duplicates not in ("error", "first"):
+        raise ValueError(f"duplicates must be 'error' or 'first', got {duplicates!r}")
+    steps = np.diff(stamps)
+    keep = np.ones(stamps.shape[0], bool)
+    if duplicates == "first":
+        keep[1:] = steps != 0
+        steps = np.diff(stamps[keep])
+        lines = lines[keep]
+        stamps = stamps[keep]
+    bad = np.flatnonzero(steps <= 0)
+    if bad.size:
+        i = bad[0] + 1
+        if steps[bad[0]] == 0:
+            what = f"duplicates line {lines[i - 1]}; timestamps must strictly increase " \
+                "(--duplicates first keeps the first of equal stamps)"
+        else:
+            what = f"is earlier than line {lines[i - 1]} ({float(stamps[i - 1])!r}); " \
+                "timestamps must strictly increase"
+        raise FormatError(path, lines[i], f"timestamp {float(stamps[i])!r} {what}")
+    return keep
+
+
+def _rotations_from_quats(path: Path, quat_xyzw: np.ndarray, lines: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(quat_xyzw, axis=1)
+    bad = np.flatnonzero(np.abs(norms - 1.0) > QUAT_NORM_TOL)
+    if bad.size:
+        raise FormatError(
+            path,
+            lines[bad[0]],
+            f"quaternion norm {norms[bad[0]]:.6f}, expected a unit quaternion "
+            f"(|norm - 1| <= {QUAT_NORM_TOL:g})",
+        )
+    return matrix_from_quat_xyzw(quat_xyzw)
+
+
+def _build(path: Path, stamps: np.ndarray, poses: np.ndarray, lines: np.ndarray) -> Trajectory:
+    """Construct the Trajectory; any remaining invariant failure is mapped to its line."""
+    try:
+        return Trajectory(stamps, poses)
+    except TrajectoryError as exc:  # pragma: no cover - readers check first
+        raise FormatError(path, None, str(exc)) from None
+
+
+# --------------------------------------------------------------------------- TUM
+
+
+def read_tum(path: Path | str, duplicates: str = "error") -> Trajectory:
+    """Read ``timestamp tx ty tz qx qy qz qw`` lines (seconds; world_from_cam)."""
+    path = Path(path)
+    expected = "timestamp tx ty tz qx qy qz qw"
+    values, lines, _ = _parse_table(path, expected, (8,))
+    hint = "a TUM file holds seconds (EuRoC files hold ns: use the euroc format)"
+    keep = _check_stamps(path, values[:, 0], lines, hint, duplicates)
+    values, lines = values[keep], lines[keep]
+    stamps = values[:, 0]
+    rot = _rotations_from_quats(path, values[:, 4:8], lines)
+    return _build(path, stamps, se3_from_rt(rot, values[:, 1:4]), lines)
+
+
+def write_tum(path: Path | str, traj: Trajectory) -> None:
+    """Write TUM lines; 9 decimals keep nanoseconds of a Unix-time stamp, 12 keep poses to 1e-12."""
+    quat = quat_xyzw_from_matrix(traj.rotations)
+    table = np.column_stack([traj.timestamps_s, traj.positions_m, quat])
+    _atomic_savetxt(Path(path), table, " ".join(["%.9f"] + ["%.12f"] * 7),
+                    "timestamp tx ty tz qx qy qz qw")
+
+
+# --------------------------------------------------------------------------- KITTI
+
+
+def read_kitti_times(path: Path | str) -> np.ndarray:
+    """Read KITTI ``times.txt``: one timestamp in seconds per line."""
+    path = Path(path)
+    values, lines, _ = _parse_table(path, "one timestamp in seconds per line", (1,))
+    stamps = values[:, 0]
+    _check_stamps(path, stamps, lines, "times.txt holds seconds")
+    return stamps
+
+
+def read_kitti(path: Path | str, times: Path | str | np.ndarray | None = None) -> Trajectory:
+    """Read KITTI poses: 12 values a line (row-major 3x4 world_from_cam).
+
+    A leading integer frame-index column (13 values) is accepted. Timestamps come from
+    ``times`` (a times.txt path or array) indexed by frame, or are the frame index.
+
+    Raises:
+        FormatError: malformed line, non-rotation, or rows that cannot be matched to
+            times.txt (fewer rows than times without a frame-index column).
+    """
+    path = Path(path)
+    expected = "12 values (row-major 3x4 pose), optionally after a frame index"
+    values, lines, _ = _parse_table(path, expected, (12, 13), skip_header=False)
+    if values.shape[1] == 13:
+        index = values[:, 0]
+        if np.any(index != np.round(index)) or np.any(index < 0):
+            bad = np.flatnonzero((index != np.round(index)) | (index < 0))[0]
+            raise FormatError(path, lines[bad], f"frame index {index[bad]!r} is not a non-negative integer")
+        frame_index = index.astype(np.int64)
+        values = values[:, 1:]
+    else:
+        frame_index = np.arange(values.shape[0])
+    poses = np.zeros((values.shape[0], 4, 4))
+    poses[:, :3, :] = values.reshape(-1, 3, 4)
+    poses[:, 3, 3] = 1.0
+    _check_rotations(path, poses[:, :3, :3], lines)
+    if times is None:
+        stamps = frame_index.astype(np.float64)
+        _check_stamps(path, stamps, lines, "frame indices must increase")
+    else:
+        times_path = None if isinstance(times, np.ndarray) else Path(times)
+        all_times = read_kitti_times(times_path) if times_path is not None else np.asarray(times, float)
+        source = str(times_path) if times_path is not None else "the given times"
+        if frame_index.max() >= all_times.shape[0]:
+            bad = int(np.argmax(frame_index >= all_times.shape[0]))
+            raise FormatError(
+                path,
+                lines[bad],
+                f"frame {frame_index[bad]} but {source} has {all_times.shape[0]} timestamps",
+            )
+        if np.array_equal(frame_index, np.arange(values.shape[0])) and values.shape[0] != all_times.shape[0]:
+            raise FormatError(
+                path,
+                None,
+                f"{values.shape[0]} poses without a frame-index column but {source} has "
+                f"{all_times.shape[0]} timestamps: cannot tell which frames are missing "
+                "(write a frame index as the first column, or a TUM file)",
+            )
+        stamps = all_times[frame_index]
+        _check_stamps(path, stamps, lines, "frame indices must increase")
+    return _build(path, stamps, poses, lines)
+
+
+def _check_rotations(path: Path, rot: np.ndarray, lines: np.ndarray) -> None:
+    bad = first_bad_rotation(rot)
+    if bad is not None:
+        raise FormatError(path, lines[bad[0]], f"rotation block is not a rotation ({bad[1]})")
+
+
+def write_kitti(path: Path | str, traj: Trajectory) -> None:
+    """Write 12 values a line, row-major 3x4, no timestamps (pair with times.txt); 13 digits."""
+    table = traj.world_from_cam[:, :3, :].reshape(-1, 12)
+    _atomic_savetxt(Path(path), table, "%.12e", None)
+
+
+# --------------------------------------------------------------------------- EuRoC
+
+
+def _parse_ns(token: str) -> int:
+    """Integer nanoseconds from '123', '123.000' or '1.23e18' (the last loses precision)."""
+    if "." in token and "e" not in token.lower():
+        whole, frac = token.split(".", 1)
+        return int(whole) + round(float("0." + frac)) if frac else int(whole)
+    try:
+        return int(token)
+    except ValueError:
+        return int(round(float(token)))
+
+
+def ns_to_seconds(ns: np.ndarray) -> np.ndarray:
+    """Integer nanoseconds -> float64 seconds, split so the conversion rounds only once."""
+    ns = np.asarray(ns, dtype=np.int64)
+    return (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
+
+
+def read_euroc(path: Path | str, duplicates: str = "error") -> Trajectory:
+    """Read EuRoC ground-truth CSV: ``ns, px, py, pz, qw, qx, qy, qz[, ...]``.
+
+    The native state_groundtruth_estimate0/data.csv has 17 columns (velocities and
+    biases follow the quaternion); only the first 8 are used. Stamps are converted from
+    integer nanoseconds to seconds exactly once, here.
+    """
+    path = Path(path)
+    expected = "timestamp_ns, px, py, pz, qw, qx, qy, qz[, ...]"
+    values, lines, rows = _parse_table(path, expected, (8, -1))
+    ns = np.array([_parse_ns(_tokens(row)[0]) for row in rows], dtype=np.int64)
+    stamps = ns_to_seconds(ns)
+    keep = _check_stamps(path, stamps, lines, "stamps were divided by 1e9 already", duplicates)
+    values, lines, stamps = values[keep], lines[keep], stamps[keep]
+    rot = _rotations_from_quats(path, wxyz_to_xyzw(values[:, 4:8]), lines)
+    return _build(path, stamps, se3_from_rt(rot, values[:, 1:4]), lines)
+
+
+def write_euroc(path: Path | str, traj: Trajectory) -> None:
+    """Write ``#timestamp [ns],p_x,p_y,p_z,q_w,q_x,q_y,q_z`` CSV."""
+    quat_xyzw = quat_xyzw_from_matrix(traj.rotations)
+    ns = np.round(traj.timestamps_s * 1e9).astype(np.int64)
+    lines = ["#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []"]
+    for stamp, pos, q in zip(ns, traj.positions_m, quat_xyzw):
+        fields = [*pos, q[3], q[0], q[1], q[2]]
+        lines.append(f"{stamp}," + ",".join(f"{v:.12f}" for v in fields))
+    _atomic_write_text(Path(path), "\n".join(lines) + "\n")
+
+
+# --------------------------------------------------------------------------- dispatch
+
+
+def read_trajectory(
+    path: Path | str, fmt: str = "tum", times: Path | str | None = None, duplicates: str = "error"
+) -> Trajectory:
+    """Read a trajectory in one of ``FORMATS``.
+
+    Args:
+        times: KITTI only: times.txt giving each frame's timestamp.
+        duplicates: "error" (default) or "first" (keep the first of equal stamps; TUM and
+            EuRoC only, KITTI frame indices never repeat).
+    """
+    if fmt == "tum":
+        return read_tum(path, duplicates)
+    if fmt == "kitti":
+        return read_kitti(path, times)
+    if fmt == "euroc":
+        return read_euroc(path, duplicates)
+    raise ValueError(f"unknown trajectory format {fmt!r}; expected one of {FORMATS}")
+
+
+def write_trajectory(path: Path | str, traj: Trajectory, fmt: str = "tum") -> None:
+    {"tum": write_tum, "kitti": write_kitti, "euroc": write_euroc}[fmt](path, traj)
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    """Write through a temporary file and rename, so a crash never leaves half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _atomic_savetxt(path: Path, table: np.ndarray, fmt: str, header: str | None) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    np.savetxt(tmp, table, fmt=fmt, header=header or "", comments="# ")
+    tmp.replace(path)

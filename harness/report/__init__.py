@@ -1,0 +1,1 @@
+"""The report layer: tables, figures and exports, made from run records and configs."""
