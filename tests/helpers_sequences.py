@@ -130,7 +130,7 @@ def job_for(record_dir: Path, method: str, conf: dict | None = None, *, tag: str
             dataset: str = MEMORY, root: Path | str = "/nonexistent", sequence: str = "tiny",
             trial: int = 0, options: dict | None = None, **fields: object):
     """A runner Job for one (method, sequence), with the config resolved and hashed."""
-    from romeo_harness.run.runner import single_job
+    from romeo_harness.run.job import single_job
 
     return single_job(method, conf or {}, dataset, root, sequence, record_dir, trial=trial,
                       options=options, tag=tag, **fields)

@@ -21,7 +21,8 @@ import tempfile
 from pathlib import Path
 
 from romeo_harness.run.config_files import real_data_root
-from romeo_harness.run.runner import execute_job, single_job
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.job import single_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
 FLOW_CONFIGS = {

@@ -48,6 +48,7 @@ def parse_sequence_spec(spec: str) -> tuple[str, Path, list[str]]:
 
 def _run(args: argparse.Namespace) -> int:
     from romeo_harness.methods.vo.nat import NatConfig, NatError, train
+    from romeo_harness.run.plugins import DATASETS
     from romeo_harness.methods.vo.nat_data import ClipSampler, find_tartanair_sequences, load_harness_sequences
 
     raw = parse_dotlist(args.overrides)
@@ -59,7 +60,7 @@ def _run(args: argparse.Namespace) -> int:
         sequences.extend(find_tartanair_sequences(root))
     for spec in args.sequences:
         dataset, root, names = parse_sequence_spec(spec)
-        sequences.extend(load_harness_sequences(dataset, root, names or None))
+        sequences.extend(load_harness_sequences(DATASETS.get(dataset)(root), names or None))
     if not sequences:
         raise NatError("no training data: give --tartanair and/or --sequences")
     sampler = ClipSampler(sequences, conf.clip)

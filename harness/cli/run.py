@@ -57,7 +57,8 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from romeo_harness.run.experiment import method_entry
-    from romeo_harness.run.runner import check_alignment, dataset_key, execute_job, single_job
+    from romeo_harness.run.runner import execute_job
+    from romeo_harness.run.job import check_alignment, dataset_key, single_job
 
     entry = method_entry(args.method, [d / "methods" for d in config_dirs()])
     raw = deep_merge(entry.conf_for(dataset_key(args.dataset)), parse_dotlist(args.overrides))
@@ -161,7 +162,7 @@ def _ls(args: argparse.Namespace) -> int:
             print(name)
     else:
         from romeo_harness.run.regress import metric_direction
-        from romeo_harness.run.runner import metric_names
+        from romeo_harness.run.scoring import metric_names
 
         labels = {"lower": "lower is better", "higher": "higher is better", "both": "count/factor"}
         for name in metric_names():

@@ -127,7 +127,7 @@ def _paper_files() -> dict[str, str]:
 
 
 def _provenance(args: argparse.Namespace, source: dict[str, Any], alignment: str) -> dict[str, Any]:
-    from romeo_harness.run.runner import collect_provenance
+    from romeo_harness.run.provenance import collect_provenance
 
     prov = collect_provenance()
     machine = prov["machine"]

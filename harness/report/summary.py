@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from romeo_harness.run.runner import collect_provenance
+from romeo_harness.run.provenance import collect_provenance
 from romeo_harness.run.store import atomic_write_text
 
 

@@ -16,11 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from romeo_harness.run.plugins import DATASETS
-from romeo_harness.datasets.base import DatasetAdapter
 from romeo_harness.core.config import ConfigError, build_config, config_to_dict
-from romeo_harness.run.config_files import deep_merge, parse_dotlist
-from romeo_harness.run.config_files import config_dirs, load_yaml
+from romeo_harness.datasets.base import DatasetAdapter
+from romeo_harness.run.config_files import config_dirs, deep_merge, load_yaml, parse_dotlist
+from romeo_harness.run.plugins import DATASETS
 
 TOP_LEVEL_KEYS = ("data_root", "sequences")
 

@@ -17,11 +17,11 @@ from pathlib import Path
 from typing import Any
 
 from romeo_harness.core.config import ConfigError, build_config
-from romeo_harness.run.config_files import deep_merge, parse_dotlist
-from romeo_harness.run.config_files import config_dirs, load_yaml
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.evaluate import EvalSettings
-from romeo_harness.run.runner import Job, JobResult, check_alignment, collect_provenance, dataset_class, dataset_key, default_tag, method_config_hash, resolve_method_conf
+from romeo_harness.run.config_files import config_dirs, deep_merge, load_yaml, parse_dotlist
+from romeo_harness.run.provenance import collect_provenance
+from romeo_harness.run.job import Job, JobResult, check_alignment, dataset_class, dataset_key, default_tag, method_config_hash, resolve_method_conf
 from romeo_harness.run.store import ResultsStore, RunKey, check_same_config, read_run
 
 logger = logging.getLogger(__name__)
@@ -156,8 +156,8 @@ def _with_dataset_config(ds: DatasetEntry) -> DatasetEntry:
     """Merge ``configs/datasets/<key>.yaml`` (preprocessing, the paper's sequence list)
     under the entry's own options and sequences. Synthetic suites skip this: they are
     written at working resolution already."""
-    from romeo_harness.run.plugins import DATASETS
     from romeo_harness.run.dataset_config import load_dataset_config
+    from romeo_harness.run.plugins import DATASETS
 
     if ds.name not in DATASETS.names():
         return ds  # a "module:Class" adapter has no dataset YAML

@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-
 from romeo_harness.core.config import ConfigError, build_config
 from romeo_harness.run.experiment import load_experiment, run_experiment, summary_table
 from romeo_harness.run.store import atomic_write_text, jsonable

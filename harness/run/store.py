@@ -31,14 +31,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.formats import write_tum
 from romeo_harness.core.trajectory import Trajectory
 
 if TYPE_CHECKING:
     import pandas as pd
-
     from romeo_harness.methods.base import Estimate
 
 RECORD_VERSION = 1

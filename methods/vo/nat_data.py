@@ -24,12 +24,11 @@ import logging
 from collections.abc import Sequence as SequenceABC
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import cv2
 import numpy as np
 
-from romeo_harness.run.plugins import DATASETS
 from romeo_harness.core.errors import DatasetError, DatasetNotFound
 from romeo_harness.core.sequence import Sequence
 from romeo_harness.core.association import interpolate_poses
@@ -174,10 +173,9 @@ class HarnessSequence:
         return to_grey(frame.image), frame.depth_m.astype(np.float32), self.world_from_cam[k]
 
 
-def load_harness_sequences(dataset: str, root: Path | str,
-                           names: SequenceABC[str] | None = None) -> list[HarnessSequence]:
-    """The named sequences (default: all) of ``root`` read by the ``dataset`` adapter."""
-    adapter = DATASETS.get(dataset)(root)
+def load_harness_sequences(adapter: Any, names: SequenceABC[str] | None = None) -> list[HarnessSequence]:
+    """The named sequences (default: all) that a dataset adapter reads (the caller picks the
+    adapter from the run layer's registry; this module imports no dataset)."""
     chosen = list(names) if names else adapter.sequence_names()
     return [HarnessSequence(adapter.load(name)) for name in chosen]
 

@@ -12,7 +12,9 @@ import pytest
 from romeo_harness.core.config import ConfigError
 from romeo_harness.core.evaluate import evaluate
 from romeo_harness.core.formats import write_kitti, write_tum
-from romeo_harness.run.runner import FrameTimer, build_method, execute_job, run_method
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.frame_loop import FrameTimer, run_method
+from romeo_harness.run.job import build_method
 from romeo_harness.run.store import read_estimate_trajectory
 from romeo_harness.methods.base import MethodError, SequenceInfo, poses_at_frames
 from romeo_harness.methods.constant_velocity import ConstantVelocity

@@ -16,6 +16,7 @@ from romeo_harness.core.errors import DatasetError
 from romeo_harness.methods.vo.learned_flow import LearnedFlow, LearnedFlowConfig
 from romeo_harness.methods.vo.nat import MonoNoiseConfig, NatConfig, NatError, NatTrainer, SimulatedMonoDepth, align_where_inaccurate, train
 from romeo_harness.cli.nat import parse_sequence_spec, register
+from romeo_harness.datasets.tum_rgbd import TumRgbd
 from romeo_harness.methods.vo.nat_data import ClipConfig, ClipSampler, TartanAirSequence, find_tartanair_sequences, load_harness_sequences
 
 # Small and quick: 3-frame clips at 64x80 (an 8x10 grid), 2 update steps per clip.
@@ -101,7 +102,7 @@ def test_mono_alignment_only_when_error_exceeds_20_percent():
 
 
 def test_simulated_mono_depth_is_noisy_and_positive(tiny_suite):
-    seqs = load_harness_sequences("tum_rgbd", tiny_suite["tum_rgbd"])
+    seqs = load_harness_sequences(TumRgbd(tiny_suite["tum_rgbd"]))
     clip = ClipSampler(seqs, QUICK.clip).sample(np.random.default_rng(0))
     mono = SimulatedMonoDepth(MonoNoiseConfig(scale_range=(1.0, 1.0), shift_range=0.0))
     depth = mono(clip, 0, np.random.default_rng(1))
@@ -112,7 +113,7 @@ def test_simulated_mono_depth_is_noisy_and_positive(tiny_suite):
 
 def test_nat_steps_lower_the_loss_on_a_fixed_batch(tiny_suite):
     torch.manual_seed(0)
-    seqs = load_harness_sequences("tum_rgbd", tiny_suite["tum_rgbd"])
+    seqs = load_harness_sequences(TumRgbd(tiny_suite["tum_rgbd"]))
     trainer = NatTrainer(QUICK, ClipSampler(seqs, QUICK.clip))
     batch = trainer.prepare()
     assert batch.inv_depth0.shape == (3, 8, 10)
@@ -123,7 +124,7 @@ def test_nat_steps_lower_the_loss_on_a_fixed_batch(tiny_suite):
 
 
 def test_resume_gives_the_same_next_loss(tiny_suite, tmp_path):
-    seqs = load_harness_sequences("tum_rgbd", tiny_suite["tum_rgbd"])
+    seqs = load_harness_sequences(TumRgbd(tiny_suite["tum_rgbd"]))
     sampler = ClipSampler(seqs, QUICK.clip)
     straight = NatTrainer(QUICK, sampler)
     for _ in range(2):
@@ -143,7 +144,7 @@ def test_resume_gives_the_same_next_loss(tiny_suite, tmp_path):
 
 
 def test_pretrain_stage_starts_from_constant_depth(tiny_suite):
-    seqs = load_harness_sequences("tum_rgbd", tiny_suite["tum_rgbd"])
+    seqs = load_harness_sequences(TumRgbd(tiny_suite["tum_rgbd"]))
     conf = NatConfig(stage="pretrain", init_inv_depth=0.8, gru_steps=1, clip=QUICK.clip)
     trainer = NatTrainer(conf, ClipSampler(seqs, conf.clip))
     batch = trainer.prepare()

@@ -16,7 +16,8 @@ import pytest
 from romeo_harness.run.plugins import DATASETS
 from romeo_harness.core.sequence import Sequence
 from romeo_harness.core.association import interpolate_poses
-from romeo_harness.run.runner import execute_job, single_job
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.job import single_job
 from romeo_harness.run.store import RunKey, write_record
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import Estimate, RunStatus

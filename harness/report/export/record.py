@@ -214,7 +214,7 @@ def load_record_sequence(record: RunRecord, data_root: Path | str | None = None)
             record (frame count or timestamps differ).
         DatasetError: the data is missing or malformed (from the adapter).
     """
-    from romeo_harness.run.runner import dataset_class
+    from romeo_harness.run.job import dataset_class
 
     root = data_root if data_root is not None else record.data_root
     if root is None:

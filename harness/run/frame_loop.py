@@ -1,0 +1,218 @@
+"""The frame loop: feed a method its frames, time each ``track`` call, enforce deadlines.
+
+The runner, not the method, owns the clock (``perf_counter`` around each call,
+synchronising CUDA when used) and reads peak memory, so a time-out still reports the
+frames done.
+"""
+
+from __future__ import annotations
+
+import logging
+import resource
+import signal
+import sys
+import threading
+import time
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.sequence import Frame, Sequence
+from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
+
+logger = logging.getLogger(__name__)
+
+EMPTY_IMAGE = np.zeros((0, 0, 3), np.uint8)
+# A method's timestamps must equal the frame stamps; this allows float re-computation.
+STAMP_TOL_S = 1e-6
+# Packages whose versions go into every record's provenance (when installed).
+
+class JobTimeout(BaseException):
+    """The job's time limit passed. A BaseException so a method's ``except Exception``
+    cannot swallow it."""
+
+
+
+# --- timing
+
+
+@dataclass
+class FrameTimer:
+    """Filled while the job runs, so a time-out still reports the frames done."""
+
+    frame_s: list[float] = field(default_factory=list)
+    load_s: float = 0.0
+    start_s: float = 0.0
+    finish_s: float = 0.0
+    rss_start_mb: float = 0.0
+    peak_rss_mb: float = 0.0
+    cuda_peak_mb: float | None = None
+
+    def summary(self, device: str) -> dict[str, Any]:
+        track_s = float(np.sum(self.frame_s)) if self.frame_s else 0.0
+        busy_s = track_s + self.finish_s
+        n = len(self.frame_s)
+        return {
+            "per_frame_s": self.frame_s,
+            "n_frames_timed": n,
+            "start_s": self.start_s,
+            "track_total_s": track_s,
+            "finish_s": self.finish_s,
+            "load_images_s": self.load_s,
+            # FPS over the method's own work (track + finish), not image decoding.
+            "fps": n / busy_s if busy_s > 0 and n else None,
+            "mean_frame_s": track_s / n if n else None,
+            "median_frame_s": float(np.median(self.frame_s)) if n else None,
+            "peak_rss_mb": self.peak_rss_mb,
+            "rss_growth_mb": max(0.0, self.peak_rss_mb - self.rss_start_mb),
+            "cuda_peak_mb": self.cuda_peak_mb,
+            "device": device,
+            "torch_threads": _torch_threads(),
+        }
+
+
+def _max_rss_mb() -> float:
+    # Linux reports ru_maxrss in KiB (macOS in bytes). A fresh worker per job makes the
+    # peak the job's own.
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / (1024.0 * 1024.0) if sys.platform == "darwin" else rss / 1024.0
+
+
+def _torch_threads() -> int | None:
+    torch = sys.modules.get("torch")
+    return int(torch.get_num_threads()) if torch is not None else None
+
+
+def _cuda(device: str) -> Any:
+    """The torch module when the job runs on CUDA and it is usable, else None."""
+    if not device.startswith("cuda"):
+        return None
+    try:
+        import torch
+    except ImportError:
+        return None
+    return torch if torch.cuda.is_available() else None
+
+
+@contextmanager
+def deadline(seconds: float | None) -> Iterator[None]:
+    """Raise JobTimeout in this (main) thread after ``seconds``; a no-op elsewhere.
+
+    The executor also kills a worker that does not return in time (a C call that never
+    reaches the interpreter), so this is the polite first attempt, not the only one.
+    """
+    usable = (
+        seconds is not None
+        and seconds > 0
+        and hasattr(signal, "setitimer")
+        and threading.current_thread() is threading.main_thread()
+    )
+    if not usable:
+        yield
+        return
+
+    def _raise(signum: int, frame: Any) -> None:
+        raise JobTimeout(f"job exceeded its time limit of {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, _raise)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+# --- frame loop
+
+
+def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: FrameTimer) -> Estimate:
+    """Stream ``seq`` through ``method``; exceptions inside the method become failed status.
+
+    Raises:
+        JobTimeout: from :func:`deadline`.
+        HarnessError: a frame could not be loaded (a data problem, not the method's).
+    """
+    cuda = _cuda(method.device)
+    if cuda is not None:
+        cuda.cuda.reset_peak_memory_stats()
+    timer.rss_start_mb = _max_rss_mb()
+    phase, index = "start", -1
+    try:
+        t0 = time.perf_counter()
+        method.start(seq.camera, info)
+        timer.start_s = time.perf_counter() - t0
+        for index in range(len(seq)):
+            phase = "track"
+            frame = _load_frame(seq, index, method.needs_images, timer)
+            t0 = time.perf_counter()
+            method.track(frame)
+            if cuda is not None:
+                cuda.cuda.synchronize()
+            timer.frame_s.append(time.perf_counter() - t0)
+        phase = "finish"
+        t0 = time.perf_counter()
+        estimate = method.finish()
+        if cuda is not None:
+            cuda.cuda.synchronize()
+        timer.finish_s = time.perf_counter() - t0
+    except (JobTimeout, _FrameLoadError):
+        raise
+    except Exception as exc:  # a failure is a result: record it, never crash the run
+        where = f"frame {index}" if phase == "track" else phase
+        tb = "".join(traceback.format_exception(exc)[-3:]).strip()
+        estimate = Estimate(
+            None, RunStatus.failed(f"{type(exc).__name__} in {phase} ({where}): {exc}\n{tb}")
+        )
+    finally:
+        timer.peak_rss_mb = _max_rss_mb()
+        if cuda is not None:
+            timer.cuda_peak_mb = cuda.cuda.max_memory_allocated() / 2**20
+    if not isinstance(estimate, Estimate):
+        message = f"finish() returned {type(estimate).__name__}, not Estimate"
+        return Estimate(None, RunStatus.failed(message))
+    return check_estimate(estimate, seq)
+
+
+class _FrameLoadError(HarnessError):
+    """Reading frame i failed: the data is broken, the method is not to blame."""
+
+
+def _load_frame(seq: Sequence, index: int, needs_images: bool, timer: FrameTimer) -> Frame:
+    if not needs_images:
+        return Frame(index, float(seq.timestamps_s[index]), EMPTY_IMAGE, seq.camera)
+    t0 = time.perf_counter()
+    try:
+        frame = seq.load_frame(index)
+    except Exception as exc:
+        where = f"{seq.dataset}/{seq.name}"
+        raise _FrameLoadError(f"{where}: loading frame {index} failed: {exc}") from exc
+    timer.load_s += time.perf_counter() - t0
+    return frame
+
+
+def check_estimate(estimate: Estimate, seq: Sequence) -> Estimate:
+    """Enforce the contract: one pose per frame at the frame stamps; fill lost_at_frame."""
+    status, traj = estimate.status, estimate.trajectory
+    if status.state == "failed":
+        return estimate
+    problem = None
+    if traj is None:
+        problem = "returned no trajectory"
+    elif len(traj) != len(seq):
+        problem = f"returned {len(traj)} poses for {len(seq)} frames (one per frame expected)"
+    else:
+        err = float(np.max(np.abs(traj.timestamps_s - seq.timestamps_s))) if len(seq) else 0.0
+        if err > STAMP_TOL_S:
+            problem = f"pose timestamps differ from the frame timestamps by up to {err:.3g} s"
+    if problem:
+        return Estimate(None, RunStatus.failed(f"method {problem}"), logs=estimate.logs)
+    if status.state == "lost" and status.lost_at_frame is None:
+        invalid = np.flatnonzero(~traj.valid)
+        frame = int(invalid[0]) if invalid.size else len(traj)
+        return replace(estimate, status=RunStatus.lost(frame, status.message))
+    return estimate

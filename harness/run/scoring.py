@@ -1,0 +1,141 @@
+"""The metrics.json schema of a record: which keys, how a lost or failed run is scored,
+and re-scoring a finished record from its stored trajectory.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from romeo_harness.core.association import associate
+from romeo_harness.core.config import build_config
+from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.evaluate import METRICS_VERSION, EvalSettings, evaluate
+from romeo_harness.core.metrics import absolute_error
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.methods.base import RunStatus
+from romeo_harness.run.job import Job, dataset_class
+from romeo_harness.run.store import (
+    jsonable,
+    read_estimate_trajectory,
+    read_json,
+    read_run,
+    update_metrics,
+)
+
+logger = logging.getLogger(__name__)
+
+# --- metrics
+
+
+@lru_cache(maxsize=1)
+def evaluate_keys() -> tuple[str, ...]:
+    """The scalar keys :func:`harness.evaluate.evaluate` returns, found by evaluating a
+    tiny fixed helix (so this list can never drift from evaluate itself)."""
+    t = np.arange(12, dtype=np.float64)
+    positions = np.column_stack([np.cos(t / 3), np.sin(t / 3), 0.1 * t])
+    traj = Trajectory.from_positions(t, positions)
+    record = evaluate(ref=traj, est=traj)
+    return tuple(k for k, v in record.items() if not isinstance(v, dict) and k != "metrics_version")
+
+
+RUN_KEYS = ("status", "lost_at_frame", "fps", "tracking_rate_pct", "n_frames", "n_valid")
+
+
+def metric_names(alignment: tuple[str, ...] = ("se3", "sim3")) -> list[str]:
+    """Every scalar key of a metrics.json record for the given alignment modes."""
+    extra = [f"ape_{mode}_rmse_m" for mode in alignment if mode not in ("se3", "sim3")]
+    return [*RUN_KEYS, *evaluate_keys(), *extra]
+
+
+def metrics_record(
+    status: RunStatus,
+    traj: Trajectory | None,
+    gt: Trajectory | None,
+    n_frames: int,
+    fps: float | None,
+    settings: EvalSettings,
+    alignment: tuple[str, ...],
+) -> dict[str, Any]:
+    """The metrics.json content. Only an ok run gets numbers in the headline keys; a lost
+    run's numbers on its valid frames go under ``partial`` (the tables show ``--``)."""
+    n_valid = int(traj.valid.sum()) if traj is not None else 0
+    record: dict[str, Any] = {
+        "status": status.state,
+        "lost_at_frame": status.lost_at_frame,
+        "fps": fps if status.state in ("ok", "lost") else None,
+        "tracking_rate_pct": 100.0 * n_valid / n_frames if n_frames else None,
+        "n_frames": n_frames,
+        "n_valid": n_valid,
+        **{k: None for k in evaluate_keys()},
+        **{f"ape_{m}_rmse_m": None for m in alignment if m not in ("se3", "sim3")},
+        "eval_error": None,
+        "alignment": list(alignment),
+        "settings": asdict(settings),
+        "metrics_version": METRICS_VERSION,
+    }
+    if traj is None or status.state in ("failed", "timeout"):
+        return record
+    if gt is None:
+        record["eval_error"] = "sequence has no ground truth"
+        return record
+    try:
+        values = evaluate(ref=gt, est=traj, settings=settings)
+        assoc = associate(
+            ref=gt, est=traj, max_dt_s=settings.max_dt_s, offset_s=settings.offset_s,
+            interpolate=settings.interpolate,
+        )
+        for mode in alignment:
+            if mode not in ("se3", "sim3"):
+                err = absolute_error(assoc, mode, settings.align_num_frames)
+                values[f"ape_{mode}_rmse_m"] = err.stats.rmse
+    except HarnessError as exc:
+        record["eval_error"] = str(exc)
+        return record
+    values = {k: v for k, v in values.items() if k not in ("settings", "metrics_version")}
+    if status.state == "ok":
+        record.update(values)
+    else:
+        record["partial"] = values
+    return record
+
+
+def eval_settings(job: Job) -> EvalSettings:
+    return build_config(EvalSettings, job.eval, where="eval settings")
+
+
+def metrics_stale(record_dir: Path, job: Job) -> bool:
+    metrics = read_json(record_dir / "metrics.json")
+    return (
+        metrics.get("settings") != jsonable(asdict(eval_settings(job)))
+        or metrics.get("alignment") != list(job.alignment)
+        or metrics.get("metrics_version") != METRICS_VERSION
+    )
+
+
+def recompute_metrics(job: Job) -> dict[str, Any]:
+    """Re-evaluate a finished record from its stored trajectory (no method is run)."""
+    record_dir = Path(job.record_dir)
+    run = read_run(record_dir)
+    if run is None:
+        raise HarnessError(f"{record_dir}: no finished record to re-evaluate")
+    traj = read_estimate_trajectory(record_dir)
+    gt = None
+    if traj is not None:  # ground truth is only needed when there is something to score
+        gt = dataset_class(job.dataset)(job.root, **job.dataset_options).load(job.key.sequence).gt
+    timing = read_json(record_dir / "timing.json")
+    metrics = metrics_record(
+        RunStatus.from_dict(run["status"]),
+        traj,
+        gt,
+        run.get("n_frames") or 0,
+        timing.get("fps"),
+        eval_settings(job),
+        job.alignment,
+    )
+    update_metrics(record_dir, metrics)
+    return metrics
