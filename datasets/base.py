@@ -19,13 +19,13 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from romeo_harness.datasets.preprocess import Preprocess
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.config import build_config
 from romeo_harness.core.errors import DatasetError, DatasetNotFound, HarnessError
-from romeo_harness.core.sequence import Frame, Sequence
 from romeo_harness.core.formats import is_float
+from romeo_harness.core.sequence import Frame, Sequence
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.preprocess import Preprocess
 
 logger = logging.getLogger(__name__)
 

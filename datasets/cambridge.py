@@ -30,12 +30,22 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from romeo_harness.core.errors import DatasetError, DatasetNotFound
-from romeo_harness.datasets.base import DatasetOptions, FrameIndex, NativeLayoutAdapter, check_increasing, image_size, parse_floats, read_rows, require_file, resolve_folder
 from romeo_harness.core.camera import Camera
-from romeo_harness.core.geometry import matrix_from_quat_xyzw, se3_from_rt, wxyz_to_xyzw
+from romeo_harness.core.errors import DatasetError, DatasetNotFound
 from romeo_harness.core.formats import QUAT_NORM_TOL
+from romeo_harness.core.geometry import matrix_from_quat_xyzw, se3_from_rt, wxyz_to_xyzw
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.base import (
+    DatasetOptions,
+    FrameIndex,
+    NativeLayoutAdapter,
+    check_increasing,
+    image_size,
+    parse_floats,
+    read_rows,
+    require_file,
+    resolve_folder,
+)
 
 logger = logging.getLogger(__name__)
 

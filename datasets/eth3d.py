@@ -17,9 +17,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import ClassVar
 
+from romeo_harness.core.camera import Camera
 from romeo_harness.core.errors import DatasetError
 from romeo_harness.datasets.tum_rgbd import TumLayoutAdapter, read_calibration_txt
-from romeo_harness.core.camera import Camera
 
 
 class Eth3dSlam(TumLayoutAdapter):

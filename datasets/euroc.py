@@ -21,11 +21,20 @@ from typing import ClassVar, Literal
 import numpy as np
 import yaml
 
-from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.base import DatasetOptions, FrameIndex, NativeLayoutAdapter, check_increasing, parse_ns, read_rows, require_file, subfolders_with
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.errors import DatasetError
 from romeo_harness.core.formats import ns_to_seconds, read_euroc
 from romeo_harness.core.trajectory import Trajectory, first_bad_rotation
+from romeo_harness.datasets.base import (
+    DatasetOptions,
+    FrameIndex,
+    NativeLayoutAdapter,
+    check_increasing,
+    parse_ns,
+    read_rows,
+    require_file,
+    subfolders_with,
+)
 
 _SHORT = re.compile(r"^(MH|V[12])_?(\d{2})$")  # "V101", "MH_01" -> "V1_01_*", "MH_01_*"
 

@@ -25,12 +25,23 @@ from typing import ClassVar
 
 import numpy as np
 
-from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.base import DatasetOptions, FrameIndex, NativeLayoutAdapter, check_increasing, parse_floats, parse_ns, read_rows, require_file, resolve_folder, subfolders_with
 from romeo_harness.core.camera import Camera
-from romeo_harness.core.geometry import Sim3, matrix_from_quat_xyzw, se3_from_rt
+from romeo_harness.core.errors import DatasetError
 from romeo_harness.core.formats import QUAT_NORM_TOL, ns_to_seconds
+from romeo_harness.core.geometry import Sim3, matrix_from_quat_xyzw, se3_from_rt
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.base import (
+    DatasetOptions,
+    FrameIndex,
+    NativeLayoutAdapter,
+    check_increasing,
+    parse_floats,
+    parse_ns,
+    read_rows,
+    require_file,
+    resolve_folder,
+    subfolders_with,
+)
 
 logger = logging.getLogger(__name__)
 

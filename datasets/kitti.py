@@ -24,11 +24,20 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from romeo_harness.core.errors import DatasetError, DatasetNotFound
-from romeo_harness.datasets.base import DatasetOptions, FrameIndex, NativeLayoutAdapter, image_size, parse_floats, read_rows, require_file, resolve_folder
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.errors import DatasetError, DatasetNotFound
 from romeo_harness.core.formats import read_kitti, read_kitti_times
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.base import (
+    DatasetOptions,
+    FrameIndex,
+    NativeLayoutAdapter,
+    image_size,
+    parse_floats,
+    read_rows,
+    require_file,
+    resolve_folder,
+)
 
 GT_SEQUENCES = tuple(f"{i:02d}" for i in range(11))  # public poses: 00-10
 _DEFAULT_SIZE = (1241, 376)  # 00-02, used only by `check` when no image exists

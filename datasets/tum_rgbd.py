@@ -21,11 +21,22 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.base import DatasetOptions, FrameIndex, NativeLayoutAdapter, check_increasing, image_size, parse_floats, read_rows, require_file, resolve_folder, subfolders_with
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.errors import DatasetError
 from romeo_harness.core.formats import read_tum
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.base import (
+    DatasetOptions,
+    FrameIndex,
+    NativeLayoutAdapter,
+    check_increasing,
+    image_size,
+    parse_floats,
+    read_rows,
+    require_file,
+    resolve_folder,
+    subfolders_with,
+)
 
 # fx fy cx cy and OpenCV (k1 k2 p1 p2 k3), TUM "file formats / intrinsic parameters" page.
 TUM_CAMERAS: dict[str, tuple[tuple[float, float, float, float], tuple[float, ...] | None]] = {

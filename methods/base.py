@@ -16,9 +16,9 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.sequence import Frame
 from romeo_harness.core.trajectory import Trajectory
 
 State = Literal["ok", "lost", "failed", "timeout"]

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.sequence import Frame
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
 

@@ -19,15 +19,28 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.association import interpolate_poses
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.sequence import Frame
 from romeo_harness.core.trajectory import Trajectory
-from romeo_harness.methods.base import Estimate, MethodError, MethodUnavailable, RunStatus, SequenceInfo, VOMethod
-from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
-from romeo_harness.methods.vo.global_ba import GlobalBAConfig, global_bundle_adjust
+from romeo_harness.methods.base import (
+    Estimate,
+    MethodError,
+    MethodUnavailable,
+    RunStatus,
+    SequenceInfo,
+    VOMethod,
+)
 from romeo_harness.methods.vo.droid_net import WeightsNotFound
-from romeo_harness.methods.vo.flow import DisFlow, DisFlowConfig, FlowModel, OracleFlow, OracleFlowConfig
+from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
+from romeo_harness.methods.vo.flow import (
+    DisFlow,
+    DisFlowConfig,
+    FlowModel,
+    OracleFlow,
+    OracleFlowConfig,
+)
+from romeo_harness.methods.vo.global_ba import GlobalBAConfig, global_bundle_adjust
 from romeo_harness.methods.vo.learned_flow import LearnedFlow, LearnedFlowConfig
 
 

@@ -41,11 +41,20 @@ from typing import Literal
 
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.formats import read_kitti, read_trajectory
-from romeo_harness.methods.base import Estimate, MethodError, RunStatus, SequenceInfo, VOMethod, coverage_status, poses_at_frames, read_status_file
+from romeo_harness.core.sequence import Frame
+from romeo_harness.methods.base import (
+    Estimate,
+    MethodError,
+    RunStatus,
+    SequenceInfo,
+    VOMethod,
+    coverage_status,
+    poses_at_frames,
+    read_status_file,
+)
 
 PLACEHOLDERS = (
     "python", "frames_dir", "frames_list", "timestamps", "calib", "calib_json", "out",

@@ -11,11 +11,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.association import interpolate_poses
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.geometry import relative_se3, se3_from_rt
-from romeo_harness.methods.base import Estimate, MethodError, RunStatus, SequenceInfo, VOMethod, hold_invalid
+from romeo_harness.core.sequence import Frame
+from romeo_harness.methods.base import (
+    Estimate,
+    MethodError,
+    RunStatus,
+    SequenceInfo,
+    VOMethod,
+    hold_invalid,
+)
 
 
 def _random_se3(rng: np.random.Generator, sigma_m: float, sigma_deg: float) -> np.ndarray:

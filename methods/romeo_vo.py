@@ -19,10 +19,22 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
-from romeo_harness.methods.base import Estimate, MethodError, MethodUnavailable, SequenceInfo, VOMethod
-from romeo_harness.methods.droid_vo import FlowConfig, engine_estimate, make_flow, remember_for_oracle, with_keyframe_archive
+from romeo_harness.core.sequence import Frame
+from romeo_harness.methods.base import (
+    Estimate,
+    MethodError,
+    MethodUnavailable,
+    SequenceInfo,
+    VOMethod,
+)
+from romeo_harness.methods.droid_vo import (
+    FlowConfig,
+    engine_estimate,
+    make_flow,
+    remember_for_oracle,
+    with_keyframe_archive,
+)
 from romeo_harness.methods.priors import MonoDepthConfig, MVSConfig, make_mono_depth, make_mvs
 from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth
 from romeo_harness.methods.vo.engine import EngineConfig, VOEngine

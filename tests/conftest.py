@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.run.config_files import real_data_root
 from romeo_harness.core.geometry import Sim3, se3_from_rt
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.run.config_files import real_data_root
 
 REPO = Path(__file__).resolve().parents[1]
 BAD_INPUT = REPO / "tests" / "data" / "bad_input"

@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.datasets.base import DatasetAdapter
-from romeo_harness.core.errors import DatasetNotFound
-from romeo_harness.core.sequence import Frame, Sequence
 from romeo_harness.core.camera import Camera
-from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.errors import DatasetNotFound
 from romeo_harness.core.formats import read_tum, write_tum
+from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.sequence import Frame, Sequence
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.base import DatasetAdapter
 
 HEIGHT, WIDTH = 48, 64
 RATE_HZ = 10.0

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.render import render_depth
-from romeo_harness.datasets.synthetic.scene import Scene
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.geometry import invert_se3
+from romeo_harness.datasets.synthetic.render import render_depth
+from romeo_harness.datasets.synthetic.scene import Scene
 
 
 def depth_map(scene: Scene, world_from_cam: np.ndarray, camera: Camera) -> np.ndarray:

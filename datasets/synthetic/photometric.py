@@ -12,8 +12,8 @@ from dataclasses import dataclass, fields
 import cv2
 import numpy as np
 
-from romeo_harness.datasets.synthetic.motion import Sinusoids
 from romeo_harness.core.camera import Camera
+from romeo_harness.datasets.synthetic.motion import Sinusoids
 
 # ITU-R BT.601 luma, the weights OpenCV's RGB2GRAY uses.
 LUMA = np.array([0.299, 0.587, 0.114], np.float32)

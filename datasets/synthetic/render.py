@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from romeo_harness.core.camera import Camera
 from romeo_harness.datasets.synthetic.scene import Scene
 from romeo_harness.datasets.synthetic.textures import build_atlas, sample_atlas
-from romeo_harness.core.camera import Camera
 
 NEAR_M = 0.05  # nothing closer than this is drawn (the planner keeps >= 0.3 m clearance)
 EDGE_EPS = 1e-9  # closes cracks between faces that share an edge

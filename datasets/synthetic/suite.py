@@ -25,12 +25,18 @@ import cv2
 import numpy as np
 import yaml
 
+from romeo_harness.core.camera import Camera
 from romeo_harness.datasets.synthetic import motion as motions
 from romeo_harness.datasets.synthetic.layouts import WRITERS, Video
-from romeo_harness.datasets.synthetic.photometric import Exposure, SensorConfig, develop, subframe_offsets_s, vignette
+from romeo_harness.datasets.synthetic.photometric import (
+    Exposure,
+    SensorConfig,
+    develop,
+    subframe_offsets_s,
+    vignette,
+)
 from romeo_harness.datasets.synthetic.render import render
 from romeo_harness.datasets.synthetic.scene import Scene, indoor_room, street_scene
-from romeo_harness.core.camera import Camera
 
 logger = logging.getLogger(__name__)
 

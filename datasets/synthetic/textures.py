@@ -104,8 +104,8 @@ class Atlas:
 @lru_cache(maxsize=32)
 def build_atlas(names: tuple[str, ...], size: int = TEXTURE_SIZE) -> Atlas:
     textures = [load_texture(name, size) for name in names]
-    levels = tuple(np.ascontiguousarray(np.concatenate([t.levels[l] for t in textures], axis=0))
-                   for l in range(len(textures[0].levels)))
+    levels = tuple(np.ascontiguousarray(np.concatenate([t.levels[k] for t in textures], axis=0))
+                   for k in range(len(textures[0].levels)))
     for level in levels:
         level.setflags(write=False)
     return Atlas(size, levels)

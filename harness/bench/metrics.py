@@ -21,10 +21,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from romeo_harness.core import formats as io
-from romeo_harness.run.config_files import real_data_root
 from romeo_harness.core.evaluate import evaluate
+from romeo_harness.core.files import atomic_write_text
 from romeo_harness.core.geometry import Sim3, se3_from_rt
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.run.config_files import real_data_root
 
 
 def synthetic_pair(n: int, seed: int = 0) -> tuple[Trajectory, Trajectory]:
@@ -125,7 +126,7 @@ def run(out: Path, n_poses: int, repeats: int, evo_repeats: int, real_root: Path
     ]
     text = "\n".join(lines) + "\n"
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    atomic_write_text(out, text)
     return text
 
 

@@ -20,9 +20,10 @@ import statistics
 import tempfile
 from pathlib import Path
 
+from romeo_harness.core.files import atomic_write_text
 from romeo_harness.run.config_files import real_data_root
-from romeo_harness.run.runner import execute_job
 from romeo_harness.run.job import single_job
+from romeo_harness.run.runner import execute_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
 FLOW_CONFIGS = {
@@ -107,7 +108,7 @@ def run(suite_root: Path, real_root: Path, out: Path, repeats: int) -> str:
         ]
     text = "\n".join(lines)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    atomic_write_text(out, text)
     return text
 
 

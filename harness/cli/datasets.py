@@ -10,11 +10,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from romeo_harness.run.plugins import DATASETS
+from romeo_harness.core.errors import HarnessError
 from romeo_harness.datasets.base import NativeLayoutAdapter
 from romeo_harness.run.dataset_config import load_dataset_config
-from romeo_harness.core.errors import HarnessError
-
+from romeo_harness.run.plugins import DATASETS
 
 EXIT_OK = 0
 EXIT_PROBLEMS = 2

@@ -48,8 +48,12 @@ def parse_sequence_spec(spec: str) -> tuple[str, Path, list[str]]:
 
 def _run(args: argparse.Namespace) -> int:
     from romeo_harness.methods.vo.nat import NatConfig, NatError, train
+    from romeo_harness.methods.vo.nat_data import (
+        ClipSampler,
+        find_tartanair_sequences,
+        load_harness_sequences,
+    )
     from romeo_harness.run.plugins import DATASETS
-    from romeo_harness.methods.vo.nat_data import ClipSampler, find_tartanair_sequences, load_harness_sequences
 
     raw = parse_dotlist(args.overrides)
     raw.setdefault("stage", args.stage)

@@ -8,9 +8,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 from romeo_harness.core.config import build_config
-from romeo_harness.run.config_files import deep_merge, parse_dotlist
-from romeo_harness.run.config_files import config_dirs
 from romeo_harness.core.evaluate import EvalSettings
+from romeo_harness.run.config_files import config_dirs, deep_merge, parse_dotlist
 
 logger = logging.getLogger(__name__)
 
@@ -57,8 +56,8 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from romeo_harness.run.experiment import method_entry
-    from romeo_harness.run.runner import execute_job
     from romeo_harness.run.job import check_alignment, dataset_key, single_job
+    from romeo_harness.run.runner import execute_job
 
     entry = method_entry(args.method, [d / "methods" for d in config_dirs()])
     raw = deep_merge(entry.conf_for(dataset_key(args.dataset)), parse_dotlist(args.overrides))

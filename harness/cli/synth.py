@@ -8,7 +8,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from romeo_harness.datasets.synthetic.suite import DATASET_KEYS, generate_units, load_config, plan_suite
+from romeo_harness.datasets.synthetic.suite import (
+    DATASET_KEYS,
+    generate_units,
+    load_config,
+    plan_suite,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from romeo_harness.core.config import REPO_ROOT
-from romeo_harness.run.config_files import config_dirs, load_yaml
 from romeo_harness.core.errors import HarnessError
+from romeo_harness.run.config_files import config_dirs, load_yaml
 
 if TYPE_CHECKING:
     from romeo_harness.report.tables.model import Table
@@ -149,7 +149,12 @@ def build_from_args(args: argparse.Namespace) -> "Table":
     """The table the arguments ask for, provenance included."""
     from romeo_harness.report.tables.layout import TableOptions, published_cells
     from romeo_harness.report.tables.published import load_paper_table, paper_records
-    from romeo_harness.report.tables.records import store_attributes, store_oracles, store_provenance, store_records
+    from romeo_harness.report.tables.records import (
+        store_attributes,
+        store_oracles,
+        store_provenance,
+        store_records,
+    )
 
     spec_name, target, _ = KINDS[args.kind]
     module, name = target.split(":")

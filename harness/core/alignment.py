@@ -8,7 +8,6 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-
 from scipy.spatial.transform import Rotation
 
 from romeo_harness.core.errors import AlignmentError

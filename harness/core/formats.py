@@ -21,7 +21,13 @@ from pathlib import Path
 import numpy as np
 
 from romeo_harness.core.errors import FormatError, TrajectoryError
-from romeo_harness.core.geometry import matrix_from_quat_xyzw, quat_xyzw_from_matrix, se3_from_rt, wxyz_to_xyzw
+from romeo_harness.core.files import atomic_write, atomic_write_text
+from romeo_harness.core.geometry import (
+    matrix_from_quat_xyzw,
+    quat_xyzw_from_matrix,
+    se3_from_rt,
+    wxyz_to_xyzw,
+)
 from romeo_harness.core.trajectory import Trajectory, first_bad_rotation
 
 FORMATS = ("tum", "kitti", "euroc")
@@ -331,7 +337,7 @@ def write_euroc(path: Path | str, traj: Trajectory) -> None:
     for stamp, pos, q in zip(ns, traj.positions_m, quat_xyzw):
         fields = [*pos, q[3], q[0], q[1], q[2]]
         lines.append(f"{stamp}," + ",".join(f"{v:.12f}" for v in fields))
-    _atomic_write_text(Path(path), "\n".join(lines) + "\n")
+    atomic_write_text(Path(path), "\n".join(lines) + "\n")
 
 
 # --------------------------------------------------------------------------- dispatch
@@ -360,16 +366,5 @@ def write_trajectory(path: Path | str, traj: Trajectory, fmt: str = "tum") -> No
     {"tum": write_tum, "kitti": write_kitti, "euroc": write_euroc}[fmt](path, traj)
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    """Write through a temporary file and rename, so a crash never leaves half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
 def _atomic_savetxt(path: Path, table: np.ndarray, fmt: str, header: str | None) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    np.savetxt(tmp, table, fmt=fmt, header=header or "", comments="# ")
-    tmp.replace(path)
+    atomic_write(path, lambda fh: np.savetxt(fh, table, fmt=fmt, header=header or "", comments="# "))

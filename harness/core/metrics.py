@@ -21,8 +21,8 @@ from typing import Literal
 
 import numpy as np
 
-from romeo_harness.core.association import Association
 from romeo_harness.core.alignment import fit_alignment
+from romeo_harness.core.association import Association
 from romeo_harness.core.errors import MetricError
 from romeo_harness.core.geometry import Sim3, relative_se3, rotation_angle_rad
 

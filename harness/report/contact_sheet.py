@@ -16,8 +16,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from romeo_harness.run.plugins import DATASETS
 from romeo_harness.datasets.synthetic.suite import DATASET_KEYS
+from romeo_harness.run.plugins import DATASETS
 
 FRAMES = 4
 TILE_WH = (320, 240)  # every frame is fitted into a tile this size (aspect kept)

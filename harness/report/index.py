@@ -14,6 +14,8 @@ KINDS = {".md": "report", ".png": "figure", ".pdf": "figure", ".csv": "table", "
          ".ply": "point cloud", ".rrd": "rerun recording", ".json": "provenance"}
 INDEX_NAME = "README.md"
 
+from romeo_harness.core.files import atomic_write_text
+
 
 def _title(path: Path) -> str:
     for line in path.read_text(errors="replace").splitlines():
@@ -44,5 +46,5 @@ def build_index(reports: Path) -> str:
 def write_index(reports: Path | str = "reports") -> Path:
     reports = Path(reports)
     out = reports / INDEX_NAME
-    out.write_text(build_index(reports))
+    atomic_write_text(out, build_index(reports))
     return out

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from romeo_harness.core.files import atomic_write_text
 from romeo_harness.run.provenance import collect_provenance
-from romeo_harness.run.store import atomic_write_text
 
 
 def _cell(value: Any, decimals: int = 4) -> str:

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
 from romeo_harness.core.config import REPO_ROOT, ConfigError
 
 DEFAULT_OUTPUT_ROOT = Path("outputs")

@@ -20,10 +20,11 @@ from collections.abc import Callable, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Literal
 
-from romeo_harness.core.errors import HarnessError
-from romeo_harness.run.runner import execute_job, record_crash, record_timeout
-from romeo_harness.run.job import Job, JobResult
 from tqdm import tqdm
+
+from romeo_harness.core.errors import HarnessError
+from romeo_harness.run.job import Job, JobResult
+from romeo_harness.run.runner import execute_job, record_crash, record_timeout
 
 logger = logging.getLogger(__name__)
 

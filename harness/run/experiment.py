@@ -20,8 +20,17 @@ from romeo_harness.core.config import ConfigError, build_config
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.evaluate import EvalSettings
 from romeo_harness.run.config_files import config_dirs, deep_merge, load_yaml, parse_dotlist
+from romeo_harness.run.job import (
+    Job,
+    JobResult,
+    check_alignment,
+    dataset_class,
+    dataset_key,
+    default_tag,
+    method_config_hash,
+    resolve_method_conf,
+)
 from romeo_harness.run.provenance import collect_provenance
-from romeo_harness.run.job import Job, JobResult, check_alignment, dataset_class, dataset_key, default_tag, method_config_hash, resolve_method_conf
 from romeo_harness.run.store import ResultsStore, RunKey, check_same_config, read_run
 
 logger = logging.getLogger(__name__)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.sequence import Frame, Sequence
 from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod

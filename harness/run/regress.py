@@ -21,9 +21,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
+
 from romeo_harness.core.config import ConfigError, build_config
+from romeo_harness.core.files import atomic_write_text
 from romeo_harness.run.experiment import load_experiment, run_experiment, summary_table
-from romeo_harness.run.store import atomic_write_text, jsonable
+from romeo_harness.run.store import jsonable
 
 logger = logging.getLogger(__name__)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from romeo_harness.core.association import associate
 from romeo_harness.core.config import build_config
 from romeo_harness.core.errors import HarnessError

@@ -22,21 +22,22 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
-import uuid
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
 from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.files import atomic_write, atomic_write_text
 from romeo_harness.core.formats import write_tum
 from romeo_harness.core.trajectory import Trajectory
 
 if TYPE_CHECKING:
     import pandas as pd
+
     from romeo_harness.methods.base import Estimate
 
 RECORD_VERSION = 1
@@ -77,21 +78,6 @@ class RunKey:
 # --------------------------------------------------------------------------- atomic files
 
 
-def _tmp_name(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write through a unique temporary file and rename: a crash never leaves half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp_name(path)
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
-
-
 def jsonable(value: Any) -> Any:
     """Numpy scalars -> Python, NaN/inf -> None (strict JSON has no NaN), Paths -> str."""
     if isinstance(value, Mapping):
@@ -116,11 +102,7 @@ def atomic_write_json(path: Path, data: Mapping[str, Any]) -> None:
 
 
 def _atomic_save(path: Path, write: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp_name(path)
-    with open(tmp, "wb") as fh:
-        write(fh)
-    os.replace(tmp, path)
+    atomic_write(path, write)
 
 
 def read_json(path: Path) -> dict[str, Any]:

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.sequence import Frame
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod
 

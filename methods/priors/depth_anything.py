@@ -19,7 +19,13 @@ import cv2
 import numpy as np
 
 from romeo_harness.methods.base import MethodError
-from romeo_harness.methods.priors.mono import ENVIRONMENTS, MonoDepthConfig, MonoDepthModel, check_rgb, finite_depth
+from romeo_harness.methods.priors.mono import (
+    ENVIRONMENTS,
+    MonoDepthConfig,
+    MonoDepthModel,
+    check_rgb,
+    finite_depth,
+)
 from romeo_harness.methods.priors.weights import load_transformers_model, resolve_weights
 
 IMAGENET_MEAN = np.array([0.485, 0.456, 0.406], np.float32)

@@ -25,8 +25,19 @@ import cv2
 import numpy as np
 
 from romeo_harness.methods.base import MethodError
-from romeo_harness.methods.priors.mono import DPT_CONVERSION, MonoDepthConfig, MonoDepthModel, check_environment, check_rgb, finite_depth
-from romeo_harness.methods.priors.weights import import_transformers, load_transformers_model, resolve_weights
+from romeo_harness.methods.priors.mono import (
+    DPT_CONVERSION,
+    MonoDepthConfig,
+    MonoDepthModel,
+    check_environment,
+    check_rgb,
+    finite_depth,
+)
+from romeo_harness.methods.priors.weights import (
+    import_transformers,
+    load_transformers_model,
+    resolve_weights,
+)
 
 logger = logging.getLogger(__name__)
 

@@ -28,7 +28,12 @@ import numpy as np
 
 from romeo_harness.core.registry import Registry
 from romeo_harness.methods.base import MethodError
-from romeo_harness.methods.priors.noise import NOISE_PROFILES, NoiseConfig, PriorConfigError, noise_profile
+from romeo_harness.methods.priors.noise import (
+    NOISE_PROFILES,
+    NoiseConfig,
+    PriorConfigError,
+    noise_profile,
+)
 
 MonoModelName = Literal["oracle", "dpt_hybrid", "depth_anything_v2", "metric3d", "none", "auto"]
 ENVIRONMENTS: tuple[str, ...] = ("indoor", "outdoor")

@@ -22,7 +22,16 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from romeo_harness.methods.vo.droid_net import GRID_FACTOR, MOTION_LIMIT, CorrPyramid, DroidNet, FrameFeatures, build_random, grey_to_rgb, load_weights
+from romeo_harness.methods.vo.droid_net import (
+    GRID_FACTOR,
+    MOTION_LIMIT,
+    CorrPyramid,
+    DroidNet,
+    FrameFeatures,
+    build_random,
+    grey_to_rgb,
+    load_weights,
+)
 from romeo_harness.methods.vo.flow import FlowModel, FlowPrediction
 
 logger = logging.getLogger(__name__)

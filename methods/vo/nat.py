@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,8 +45,17 @@ import torch.nn.functional as F
 
 from romeo_harness.core.config import config_to_dict
 from romeo_harness.core.errors import HarnessError
+from romeo_harness.core.files import atomic_write
 from romeo_harness.methods.vo.ba import bundle_adjust
-from romeo_harness.methods.vo.droid_net import GRID_FACTOR, MOTION_LIMIT, CorrPyramid, DroidNet, build_random, grey_to_rgb, load_weights
+from romeo_harness.methods.vo.droid_net import (
+    GRID_FACTOR,
+    MOTION_LIMIT,
+    CorrPyramid,
+    DroidNet,
+    build_random,
+    grey_to_rgb,
+    load_weights,
+)
 from romeo_harness.methods.vo.nat_data import Clip, ClipConfig, ClipSampler
 from romeo_harness.methods.vo.projective import pixel_grid, reproject
 
@@ -403,9 +411,7 @@ class NatTrainer:
             "torch_rng": torch.get_rng_state(),
             "config": json.dumps(_comparable(self.config), sort_keys=True),
         }
-        partial = path.with_name(path.name + ".partial")
-        torch.save(payload, partial)
-        os.replace(partial, path)
+        atomic_write(path, lambda fh: torch.save(payload, fh))
         return path
 
     def resume(self, path: Path | str) -> None:

@@ -29,11 +29,11 @@ from typing import Any, Protocol
 import cv2
 import numpy as np
 
-from romeo_harness.core.errors import DatasetError, DatasetNotFound
-from romeo_harness.core.sequence import Sequence
 from romeo_harness.core.association import interpolate_poses
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.errors import DatasetError, DatasetNotFound
 from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw, se3_from_rt
+from romeo_harness.core.sequence import Sequence
 from romeo_harness.methods.vo.flow import to_grey
 
 logger = logging.getLogger(__name__)

@@ -12,8 +12,8 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.core.geometry import se3_from_rt
 from romeo_harness.core.formats import write_euroc, write_tum
+from romeo_harness.core.geometry import se3_from_rt
 from romeo_harness.core.trajectory import Trajectory
 
 W, H = 32, 24

@@ -7,7 +7,11 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.cambridge import CambridgeLandmarks, read_split_file, world_from_cam_of_rows
+from romeo_harness.datasets.cambridge import (
+    CambridgeLandmarks,
+    read_split_file,
+    world_from_cam_of_rows,
+)
 from tests.datasets.conftest import need
 from tests.datasets.layouts import make_cambridge, write_png
 

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from romeo_harness.run.dataset_config import load_dataset_config
-from romeo_harness.datasets.kitti import KittiOdometry
 from romeo_harness.core.config import ConfigError
 from romeo_harness.core.registry import RegistryError
+from romeo_harness.datasets.kitti import KittiOdometry
+from romeo_harness.run.dataset_config import load_dataset_config
 
 
 def test_dotlist_overrides_are_yaml_values():

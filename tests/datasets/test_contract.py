@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from romeo_harness.run.plugins import DATASETS
 from romeo_harness.core.errors import DatasetNotFound
 from romeo_harness.datasets.base import NativeLayoutAdapter
 from romeo_harness.run.dataset_config import load_dataset_config
+from romeo_harness.run.plugins import DATASETS
 from tests.datasets.layouts import BUILDERS, H, W
 
 KEYS = ["kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd"]

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from romeo_harness.core.errors import DatasetError, DatasetNotFound
-from romeo_harness.run.dataset_config import load_dataset_config
 from romeo_harness.datasets.eth3d import Eth3dSlam
+from romeo_harness.run.dataset_config import load_dataset_config
 from tests.datasets.conftest import need
 from tests.datasets.layouts import make_tum_like, write_png
 

@@ -7,8 +7,8 @@ import pytest
 import yaml
 
 from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.euroc import EurocMav
 from romeo_harness.core.formats import read_euroc, read_tum, write_euroc
+from romeo_harness.datasets.euroc import EurocMav
 from tests.datasets.conftest import need
 from tests.datasets.layouts import write_png
 

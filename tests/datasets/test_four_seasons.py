@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.four_seasons import FourSeasons, enu_from_slam, read_transformations
 from romeo_harness.core.geometry import matrix_from_quat_xyzw
+from romeo_harness.datasets.four_seasons import FourSeasons, enu_from_slam, read_transformations
 from tests.datasets.conftest import need
 from tests.datasets.layouts import make_four_seasons, write_png
 

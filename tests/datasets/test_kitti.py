@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from romeo_harness.core.errors import DatasetError
-from romeo_harness.datasets.kitti import KittiOdometry, read_calib
 from romeo_harness.core.formats import read_kitti, read_kitti_times
+from romeo_harness.datasets.kitti import KittiOdometry, read_calib
 from tests.datasets.conftest import need
 from tests.datasets.layouts import kitti_calib_text, make_kitti, write_png
 

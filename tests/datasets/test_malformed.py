@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from romeo_harness.run.plugins import DATASETS
 from romeo_harness.core.errors import DatasetError
+from romeo_harness.run.plugins import DATASETS
 from tests.datasets.layouts import BUILDERS
 
 

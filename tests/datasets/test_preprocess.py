@@ -6,10 +6,10 @@ import cv2
 import numpy as np
 import pytest
 
-from romeo_harness.datasets.preprocess import Preprocess
-from romeo_harness.datasets.tum_rgbd import TUM_CAMERAS
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.config import ConfigError
+from romeo_harness.datasets.preprocess import Preprocess
+from romeo_harness.datasets.tum_rgbd import TUM_CAMERAS
 
 FR1 = Camera.from_params(640, 480, *TUM_CAMERAS["fr1"][0], dist=np.array(TUM_CAMERAS["fr1"][1]))
 LINE_X = 60.0  # a vertical line near the left border, where fr1's distortion is strong

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from romeo_harness.core.errors import DatasetError
-from romeo_harness.run.dataset_config import load_dataset_config
-from romeo_harness.datasets.tum_rgbd import TUM_CAMERAS, TumRgbd
 from romeo_harness.core.formats import read_tum
+from romeo_harness.datasets.tum_rgbd import TUM_CAMERAS, TumRgbd
+from romeo_harness.run.dataset_config import load_dataset_config
 from tests.datasets.conftest import need
 from tests.datasets.layouts import make_tum_like
 

@@ -20,7 +20,7 @@ import pytest
 evo = pytest.importorskip("evo")
 from evo.core import metrics as evo_metrics  # noqa: E402
 from evo.core import sync as evo_sync  # noqa: E402
-from evo.core.trajectory import PosePath3D, PoseTrajectory3D  # noqa: E402
+from evo.core.trajectory import PoseTrajectory3D  # noqa: E402
 from evo.main_ape import ape as evo_ape  # noqa: E402
 from evo.main_rpe import rpe as evo_rpe  # noqa: E402
 from evo.tools import file_interface  # noqa: E402

@@ -1,7 +1,14 @@
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw, quat_xyzw_from_matrix, relative_se3, rotation_angle_rad, se3_from_rt
+from romeo_harness.core.geometry import (
+    invert_se3,
+    matrix_from_quat_xyzw,
+    quat_xyzw_from_matrix,
+    relative_se3,
+    rotation_angle_rad,
+    se3_from_rt,
+)
 from tests.conftest import random_sim3
 
 

@@ -1,6 +1,5 @@
 """Readers and writers: round trips, and every real trajectory file in the samples."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

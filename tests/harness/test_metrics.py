@@ -8,7 +8,14 @@ from romeo_harness.core.association import associate
 from romeo_harness.core.errors import MetricError
 from romeo_harness.core.evaluate import EvalSettings, evaluate
 from romeo_harness.core.geometry import Sim3, se3_from_rt
-from romeo_harness.core.metrics import ErrorStats, absolute_error, kitti_devkit_error, pairs_by_frames, pairs_by_path, relative_error
+from romeo_harness.core.metrics import (
+    ErrorStats,
+    absolute_error,
+    kitti_devkit_error,
+    pairs_by_frames,
+    pairs_by_path,
+    relative_error,
+)
 from romeo_harness.core.trajectory import Trajectory
 from tests.conftest import random_sim3, random_trajectory
 

@@ -12,13 +12,13 @@ import pytest
 from romeo_harness.core.config import ConfigError
 from romeo_harness.core.evaluate import evaluate
 from romeo_harness.core.formats import write_kitti, write_tum
-from romeo_harness.run.runner import execute_job
-from romeo_harness.run.frame_loop import FrameTimer, run_method
-from romeo_harness.run.job import build_method
-from romeo_harness.run.store import read_estimate_trajectory
 from romeo_harness.methods.base import MethodError, SequenceInfo, poses_at_frames
 from romeo_harness.methods.constant_velocity import ConstantVelocity
 from romeo_harness.methods.external import format_command
+from romeo_harness.run.frame_loop import FrameTimer, run_method
+from romeo_harness.run.job import build_method
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.store import read_estimate_trajectory
 from tests.helpers_sequences import TINY_TUM, MemoryDataset, job_for, write_tum_layout
 
 EXTERNAL_VO = Path(__file__).with_name("tiny_external_vo.py")

@@ -19,11 +19,10 @@ import numpy as np
 import pytest
 
 from romeo_harness.core.formats import read_tum, write_tum
+from romeo_harness.methods.base import MethodUnavailable
+from romeo_harness.run.plugins import DATASETS, METHODS, method_class
 from romeo_harness.run.runner import execute_job
 from romeo_harness.run.store import read_estimate_trajectory
-from romeo_harness.run.plugins import METHODS, method_class
-from romeo_harness.methods.base import MethodUnavailable
-from romeo_harness.run.plugins import DATASETS
 from tests.helpers_sequences import job_for
 
 DATASET = "tum_rgbd"

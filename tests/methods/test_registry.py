@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from romeo_harness.run import plugins
 from romeo_harness.core.registry import RegistryError
-from romeo_harness.run.plugins import method_class, method_names
 from romeo_harness.methods.base import MethodError
 from romeo_harness.methods.gt_noisy import GtNoisy
+from romeo_harness.run import plugins
+from romeo_harness.run.plugins import method_class, method_names
 
 
 class _FakeEntryPoint:

@@ -10,7 +10,6 @@ from romeo_harness.methods.vo.lie import se3_exp, se3_inverse, se3_log, so3_exp,
 from romeo_harness.methods.vo.projective import reproject
 
 
-
 @pytest.fixture(autouse=True)
 def float64_by_default():
     """These checks run in float64; restored after each test so other modules (float32

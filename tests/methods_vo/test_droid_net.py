@@ -9,9 +9,23 @@ import numpy as np
 import pytest
 import torch
 
-from romeo_harness.methods.vo.droid_net import CheckpointError, CorrPyramid, GradientClip, WeightsNotFound, build_random, convex_upsample, load_weights, read_manifest
+from romeo_harness.methods.vo.droid_net import (
+    CheckpointError,
+    CorrPyramid,
+    GradientClip,
+    WeightsNotFound,
+    build_random,
+    convex_upsample,
+    load_weights,
+    read_manifest,
+)
 from romeo_harness.methods.vo.flow import FlowModel, pool_to_grid
-from romeo_harness.methods.vo.learned_flow import LearnedFlow, LearnedFlowConfig, _to_full_resolution, pool_coordinates
+from romeo_harness.methods.vo.learned_flow import (
+    LearnedFlow,
+    LearnedFlowConfig,
+    _to_full_resolution,
+    pool_coordinates,
+)
 
 
 def _published_checkpoint(path: Path, drop: str | None = None,

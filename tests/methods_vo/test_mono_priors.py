@@ -9,14 +9,19 @@ import cv2
 import numpy as np
 import pytest
 
-from romeo_harness.datasets.synthetic.render import render_depth
-from romeo_harness.datasets.synthetic.scene import indoor_room, street_scene
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.config import ConfigError, build_config
 from romeo_harness.core.registry import RegistryError
+from romeo_harness.datasets.synthetic.render import render_depth
+from romeo_harness.datasets.synthetic.scene import indoor_room, street_scene
 from romeo_harness.methods.base import MethodError, MethodUnavailable
 from romeo_harness.methods.priors.mono import DPT_CONVERSION, MonoDepthConfig, make_mono_depth
-from romeo_harness.methods.priors.noise import NOISE_PROFILES, NoiseConfig, noise_profile, noisy_depth
+from romeo_harness.methods.priors.noise import (
+    NOISE_PROFILES,
+    NoiseConfig,
+    noise_profile,
+    noisy_depth,
+)
 
 CAMERA = Camera.from_params(160, 120, 120.0, 120.0, 79.5, 59.5)
 
@@ -373,7 +378,11 @@ def test_depth_anything_loader_metric_output(transformers, tmp_path):
     import torch
     from transformers import DepthAnythingForDepthEstimation
 
-    from romeo_harness.methods.priors.depth_anything import IMAGENET_MEAN, IMAGENET_STD, network_size
+    from romeo_harness.methods.priors.depth_anything import (
+        IMAGENET_MEAN,
+        IMAGENET_STD,
+        network_size,
+    )
 
     folder = _tiny_depth_anything(transformers, "metric", tmp_path / "da")
     model = make_mono_depth(

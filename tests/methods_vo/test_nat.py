@@ -12,12 +12,26 @@ import pytest
 import torch
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.core.errors import DatasetError
-from romeo_harness.methods.vo.learned_flow import LearnedFlow, LearnedFlowConfig
-from romeo_harness.methods.vo.nat import MonoNoiseConfig, NatConfig, NatError, NatTrainer, SimulatedMonoDepth, align_where_inaccurate, train
 from romeo_harness.cli.nat import parse_sequence_spec, register
+from romeo_harness.core.errors import DatasetError
 from romeo_harness.datasets.tum_rgbd import TumRgbd
-from romeo_harness.methods.vo.nat_data import ClipConfig, ClipSampler, TartanAirSequence, find_tartanair_sequences, load_harness_sequences
+from romeo_harness.methods.vo.learned_flow import LearnedFlow, LearnedFlowConfig
+from romeo_harness.methods.vo.nat import (
+    MonoNoiseConfig,
+    NatConfig,
+    NatError,
+    NatTrainer,
+    SimulatedMonoDepth,
+    align_where_inaccurate,
+    train,
+)
+from romeo_harness.methods.vo.nat_data import (
+    ClipConfig,
+    ClipSampler,
+    TartanAirSequence,
+    find_tartanair_sequences,
+    load_harness_sequences,
+)
 
 # Small and quick: 3-frame clips at 64x80 (an 8x10 grid), 2 update steps per clip.
 QUICK = NatConfig(lr=1e-5, gru_steps=2, clip=ClipConfig(length=3, max_gap=8, size=(64, 80)))

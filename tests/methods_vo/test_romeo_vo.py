@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from romeo_harness.run.experiment import method_entry
-from romeo_harness.run.runner import execute_job
 from romeo_harness.run.job import resolve_method_conf
+from romeo_harness.run.runner import execute_job
 from tests.helpers_sequences import job_for
 
 REPO = Path(__file__).resolve().parents[2]

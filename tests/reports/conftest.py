@@ -13,14 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from romeo_harness.run.plugins import DATASETS
-from romeo_harness.core.sequence import Sequence
 from romeo_harness.core.association import interpolate_poses
-from romeo_harness.run.runner import execute_job
-from romeo_harness.run.job import single_job
-from romeo_harness.run.store import RunKey, write_record
+from romeo_harness.core.sequence import Sequence
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import Estimate, RunStatus
+from romeo_harness.run.job import single_job
+from romeo_harness.run.plugins import DATASETS
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.store import RunKey, write_record
 
 DATASET = "tum_rgbd"
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"

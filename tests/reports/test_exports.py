@@ -12,10 +12,10 @@ import cv2  # before pycolmap (environment.md: pycolmap imported first breaks PN
 import numpy as np
 import pytest
 
+from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw
 from romeo_harness.report.export import ExportConfig, ExportError, export_run, read_record
 from romeo_harness.report.export.fusion import FusionConfig, PointCloud, backproject
 from romeo_harness.report.export.ply import read_ply_points, write_ply
-from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw
 from tests.reports.conftest import KEYFRAMES, gt_poses
 
 RRD_MAGIC = b"RRF2"  # rerun-sdk 0.41 file header (earlier releases wrote RRF0 / RRF1)

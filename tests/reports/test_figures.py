@@ -13,13 +13,20 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from romeo_harness.core.geometry import se3_from_rt
+from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.report.export.record import ExportError, read_record, sequence_records
-from romeo_harness.report.figures import FigureError, plot_error_along_trajectory, plot_residual_flow, plot_trajectories_top_down, save_figure, write_sequence_figures
+from romeo_harness.report.figures import (
+    FigureError,
+    plot_error_along_trajectory,
+    plot_residual_flow,
+    plot_trajectories_top_down,
+    save_figure,
+    write_sequence_figures,
+)
 from romeo_harness.report.figures.plane import top_down_plane
 from romeo_harness.report.figures.plots import align_to_gt
 from romeo_harness.report.figures.sequence import residuals_of
-from romeo_harness.core.geometry import se3_from_rt
-from romeo_harness.core.trajectory import Trajectory
 from tests.reports.conftest import DATASET, SEQUENCE
 
 REPO = Path(__file__).resolve().parents[2]

@@ -7,10 +7,19 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from romeo_harness.core.camera import Camera
-from romeo_harness.report.export.fusion import FusionConfig, Keyframe, backproject, depth_agreement, depth_camera, fuse_keyframes, keyframe_points, project
+from romeo_harness.core.geometry import Sim3, se3_from_rt
+from romeo_harness.report.export.fusion import (
+    FusionConfig,
+    Keyframe,
+    backproject,
+    depth_agreement,
+    depth_camera,
+    fuse_keyframes,
+    keyframe_points,
+    project,
+)
 from romeo_harness.report.export.record import ExportError, read_record
 from romeo_harness.report.export.run import record_keyframes
-from romeo_harness.core.geometry import Sim3, se3_from_rt
 from tests.reports.conftest import gt_poses
 
 CAMERA = Camera.from_params(80, 60, 50.0, 52.0, 39.5, 29.5)

@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from romeo_harness.core.sequence import Frame
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.sequence import Frame
 from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMethod, hold_invalid
 from tests.helpers_sequences import smooth_gt
 

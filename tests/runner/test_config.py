@@ -8,9 +8,14 @@ from typing import Literal
 
 import pytest
 
-from romeo_harness.core.config import ConfigError, build_config, config_hash, config_to_dict, import_target
-from romeo_harness.run.config_files import deep_merge, parse_dotlist
-from romeo_harness.run.config_files import load_yaml
+from romeo_harness.core.config import (
+    ConfigError,
+    build_config,
+    config_hash,
+    config_to_dict,
+    import_target,
+)
+from romeo_harness.run.config_files import deep_merge, load_yaml, parse_dotlist
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from romeo_harness.core.config import ConfigError
-from romeo_harness.run.experiment import _expand_root
 from romeo_harness.report.index import write_index
+from romeo_harness.run.experiment import _expand_root
 
 
 def test_index_links_tables_and_figures_by_folder(tmp_path: Path) -> None:

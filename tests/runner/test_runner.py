@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from romeo_harness.run.runner import execute_job
-from romeo_harness.run.store import ConfigMismatch, read_run
 from romeo_harness.methods.base import Estimate
 from romeo_harness.methods.constant_velocity import ConstantVelocity
+from romeo_harness.run.runner import execute_job
+from romeo_harness.run.store import ConfigMismatch, read_run
 from tests.helpers_sequences import job_for
 from tests.runner.fault_methods import SCRIPTED
 

@@ -9,7 +9,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from romeo_harness.run.store import MARKER, ConfigMismatch, ResultsStore, RunKey, atomic_write_json, check_same_config, format_summary, read_run, summarize, write_record
+from romeo_harness.run.store import (
+    MARKER,
+    ConfigMismatch,
+    ResultsStore,
+    RunKey,
+    atomic_write_json,
+    check_same_config,
+    format_summary,
+    read_run,
+    summarize,
+    write_record,
+)
 
 
 def _write(record: Path, chash: str = "h1", state: str = "ok") -> None:

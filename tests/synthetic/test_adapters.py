@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from romeo_harness.run.plugins import DATASETS
+from romeo_harness.core.geometry import invert_se3
 from romeo_harness.datasets.synthetic.layouts.base import us_stamp_text
 from romeo_harness.datasets.synthetic.layouts.kitti import cam2_from_cam0
 from romeo_harness.datasets.synthetic.suite import DATASET_KEYS, plan_videos
-from romeo_harness.core.geometry import invert_se3
+from romeo_harness.run.plugins import DATASETS
 
 EXPECTED_SEQUENCES = {"cambridge": 2}
 POSE_ATOL = 1e-9  # on every entry of the 4x4 world_from_cam

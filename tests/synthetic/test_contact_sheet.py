@@ -5,7 +5,15 @@ from __future__ import annotations
 import numpy as np
 from PIL import Image
 
-from romeo_harness.report.contact_sheet import FRAMES, GAP_PX, HEADER_PX, TILE_WH, sheet_rows, sheet_size, write_contact_sheet
+from romeo_harness.report.contact_sheet import (
+    FRAMES,
+    GAP_PX,
+    HEADER_PX,
+    TILE_WH,
+    sheet_rows,
+    sheet_size,
+    write_contact_sheet,
+)
 
 
 def test_contact_sheet_of_the_tiny_suite(tiny_suite, tmp_path):

@@ -16,10 +16,10 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
+from romeo_harness.core.formats import read_euroc, read_kitti, read_kitti_times, read_tum
+from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw
 from romeo_harness.datasets.synthetic.render import render_depth
 from romeo_harness.datasets.synthetic.suite import MARKER, build_scene, plan_motion
-from romeo_harness.core.geometry import invert_se3, matrix_from_quat_xyzw
-from romeo_harness.core.formats import read_euroc, read_kitti, read_kitti_times, read_tum
 
 POSE_ATOL = 2e-6  # independent of the exact round trip in test_adapters.py (1e-9) (KITTI: 10 significant digits)
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from romeo_harness.core.geometry import relative_se3, rotation_angle_rad
 from romeo_harness.datasets.synthetic.motion import plan_car, plan_drone, plan_handheld, plan_walker
 from romeo_harness.datasets.synthetic.scene import indoor_room, street_scene
-from romeo_harness.core.geometry import relative_se3, rotation_angle_rad
 
 
 def _speeds(motion, duration_s, rate_hz=100.0):

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from romeo_harness.core.camera import Camera
 from romeo_harness.datasets.synthetic import oracle
 from romeo_harness.datasets.synthetic.motion import look_rotation, plan_handheld
 from romeo_harness.datasets.synthetic.render import render, render_depth
 from romeo_harness.datasets.synthetic.scene import Box, SceneBuilder, indoor_room, street_scene
-from romeo_harness.core.camera import Camera
 
 CAMERA = Camera.from_params(160, 120, 140.0, 138.0, 81.3, 58.7)
 

@@ -9,8 +9,17 @@ from pathlib import Path
 
 import pytest
 
-from romeo_harness.datasets.synthetic.suite import MARKER, SuiteError, generate_suite, generate_unit, is_complete, load_config, plan_suite, unit_dir
 from romeo_harness.cli import main
+from romeo_harness.datasets.synthetic.suite import (
+    MARKER,
+    SuiteError,
+    generate_suite,
+    generate_unit,
+    is_complete,
+    load_config,
+    plan_suite,
+    unit_dir,
+)
 
 
 def _files(root: Path) -> list[str]:

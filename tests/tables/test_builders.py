@@ -8,8 +8,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from romeo_harness.report.tables.analysis_table import build_ablation_table, build_depth_table, build_efficiency_table
-from romeo_harness.report.tables.layout import PAPER_SUFFIX, TableOptions, mean_cell, published_cells
+from romeo_harness.report.tables.analysis_table import (
+    build_ablation_table,
+    build_depth_table,
+    build_efficiency_table,
+)
+from romeo_harness.report.tables.layout import (
+    PAPER_SUFFIX,
+    TableOptions,
+    mean_cell,
+    published_cells,
+)
 from romeo_harness.report.tables.model import Cell
 from romeo_harness.report.tables.published import load_paper_table
 from romeo_harness.report.tables.records import RecordsError, dataset_cells

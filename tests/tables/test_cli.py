@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 
 import romeo_harness.cli
-from romeo_harness.run.store import ResultsStore, RunKey, write_record
 from romeo_harness.cli import table as table_cli
 from romeo_harness.report.tables.published import DATASET_KEYS
 from romeo_harness.report.tables.render import FORMATS
+from romeo_harness.run.store import ResultsStore, RunKey, write_record
 from tests.tables.helpers import check_latex_structure
 
 

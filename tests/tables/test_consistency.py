@@ -9,8 +9,24 @@ import shutil
 
 import pytest
 
-from romeo_harness.report.tables.consistency import CHECKS, Discrepancy, check_paper, compare_with_known, half_unit, load_known_discrepancies, paper_discrepancies, regenerate_main_tables, within_rounding
-from romeo_harness.report.tables.published import DISCREPANCIES_FILE, PAPER_DIR, PaperTableError, load_paper_tables, published_frame
+from romeo_harness.report.tables.consistency import (
+    CHECKS,
+    Discrepancy,
+    check_paper,
+    compare_with_known,
+    half_unit,
+    load_known_discrepancies,
+    paper_discrepancies,
+    regenerate_main_tables,
+    within_rounding,
+)
+from romeo_harness.report.tables.published import (
+    DISCREPANCIES_FILE,
+    PAPER_DIR,
+    PaperTableError,
+    load_paper_tables,
+    published_frame,
+)
 
 
 @pytest.fixture(scope="module")

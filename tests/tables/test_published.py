@@ -12,9 +12,24 @@ import pandas as pd
 import pytest
 
 from romeo_harness.core.config import REPO_ROOT
+from romeo_harness.report.tables.published import (
+    DATASET_KEYS,
+    DISCREPANCIES_FILE,
+    FRAME_COLUMNS,
+    METHODS_FILE,
+    PAPER_DIR,
+    RECORD_COLUMNS,
+    RECORD_METRIC_COLUMNS,
+    PaperTableError,
+    load_methods,
+    load_paper_table,
+    load_paper_tables,
+    paper_records,
+    parse_cell,
+    published_frame,
+)
 from romeo_harness.run.config_files import load_yaml
 from romeo_harness.run.store import summarize
-from romeo_harness.report.tables.published import DATASET_KEYS, DISCREPANCIES_FILE, FRAME_COLUMNS, METHODS_FILE, PAPER_DIR, RECORD_COLUMNS, RECORD_METRIC_COLUMNS, PaperTableError, load_methods, load_paper_table, load_paper_tables, paper_records, parse_cell, published_frame
 
 TABLE_NAMES = {
     "vo_main", "slam_main", "ablation", "efficiency", "depth_compare",

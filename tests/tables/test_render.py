@@ -13,7 +13,16 @@ import pytest
 from romeo_harness.report.tables.layout import TableOptions
 from romeo_harness.report.tables.model import Cell, Table, TableColumn, TableRow, rank_rows
 from romeo_harness.report.tables.published import paper_records
-from romeo_harness.report.tables.render import RenderError, csv_columns, render_csv, render_latex, render_markdown, render_sidecar, tex_escape, write_table
+from romeo_harness.report.tables.render import (
+    RenderError,
+    csv_columns,
+    render_csv,
+    render_latex,
+    render_markdown,
+    render_sidecar,
+    tex_escape,
+    write_table,
+)
 from romeo_harness.report.tables.vo_table import build_vo_table
 from tests.tables.helpers import check_latex_structure
 

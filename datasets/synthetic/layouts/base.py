@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -12,9 +11,9 @@ from typing import ClassVar
 import cv2
 import numpy as np
 
-from romeo_harness.datasets.base import SIDECAR_DEPTH_SCALE, sidecar_depth_path
-
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.files import atomic_write_text
+from romeo_harness.datasets.base import SIDECAR_DEPTH_SCALE, sidecar_depth_path
 
 PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 3]  # fixed: same pixels -> same bytes
 TUM_DEPTH_FACTOR = 5000.0  # TUM RGB-D and ETH3D: uint16 = depth_m * 5000
@@ -134,10 +133,7 @@ def write_frame_with_sidecar_depth(image_path: Path, image: np.ndarray, depth_m:
 
 def write_text(path: Path, text: str) -> None:
     """Atomic (temporary file + rename): parallel units may write the same shared file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8", newline="\n")
-    tmp.replace(path)
+    atomic_write_text(path, text)
 
 
 def prepend_lines(path: Path, lines: list[str]) -> None:

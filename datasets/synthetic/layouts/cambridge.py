@@ -15,8 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video, write_frame_with_sidecar_depth, write_png, write_text
 from romeo_harness.core.geometry import quat_xyzw_from_matrix
+from romeo_harness.datasets.synthetic.layouts.base import (
+    LayoutWriter,
+    Video,
+    write_frame_with_sidecar_depth,
+    write_text,
+)
 
 HEADER = ["Visual Landmark Dataset V1", "ImageFile, Camera Position [X Y Z W P Q R]", ""]
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from romeo_harness.datasets.synthetic.layouts.base import Video, us_stamps_s, write_text
-from romeo_harness.datasets.synthetic.layouts.tum_rgbd import TumRgbdWriter
 from romeo_harness.core.formats import write_tum
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.synthetic.layouts.base import Video, us_stamps_s, write_text
+from romeo_harness.datasets.synthetic.layouts.tum_rgbd import TumRgbdWriter
 
 ETH3D_START_NS = 1_000_000_000_000  # ETH3D stamps are seconds since the rig started
 

@@ -12,8 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video, fmt, write_frame_with_sidecar_depth, write_png, write_text
 from romeo_harness.core.geometry import quat_xyzw_from_matrix
+from romeo_harness.datasets.synthetic.layouts.base import (
+    LayoutWriter,
+    Video,
+    fmt,
+    write_frame_with_sidecar_depth,
+    write_text,
+)
 
 EUROC_START_NS = 1_403_715_273_262_142_976  # V1_01_easy's first cam0 stamp
 GT_RATE_HZ = 200.0

@@ -17,8 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video, fmt, write_frame_with_sidecar_depth, write_png, write_text
 from romeo_harness.core.geometry import quat_xyzw_from_matrix
+from romeo_harness.datasets.synthetic.layouts.base import (
+    LayoutWriter,
+    Video,
+    fmt,
+    write_frame_with_sidecar_depth,
+    write_text,
+)
 
 GNSS_HEADER = ("# timestamp_ns, tran_x, tran_y, tran_z, quat_x, quat_y, quat_z, quat_w, scale, "
                "fusion_quality, v3")

@@ -15,10 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video, write_frame_with_sidecar_depth, write_png, write_text
-from romeo_harness.core.geometry import invert_se3
 from romeo_harness.core.formats import write_kitti
+from romeo_harness.core.geometry import invert_se3
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.synthetic.layouts.base import (
+    LayoutWriter,
+    Video,
+    write_frame_with_sidecar_depth,
+    write_text,
+)
 
 # cam_i_from_cam0 translations (metres), from KITTI 00's P0..P3 (t = K^-1 P[:, 3]).
 CAM_FROM_CAM0_M = {

@@ -14,9 +14,20 @@ from pathlib import Path
 
 import numpy as np
 
-from romeo_harness.datasets.synthetic.layouts.base import LayoutWriter, Video, depth_png, fmt, jittered_stamps_ns, prepend_lines, us_stamp_text, us_stamps_s, write_png, write_text
 from romeo_harness.core.formats import write_tum
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.datasets.synthetic.layouts.base import (
+    LayoutWriter,
+    Video,
+    depth_png,
+    fmt,
+    jittered_stamps_ns,
+    prepend_lines,
+    us_stamp_text,
+    us_stamps_s,
+    write_png,
+    write_text,
+)
 
 TUM_START_NS = 1_305_031_229_528_748_000  # fr1/rpy's first rgb stamp: a plausible epoch
 DEPTH_DELAY_NS = 36_000

@@ -23,9 +23,9 @@ from typing import Literal
 import cv2  # imported before pycolmap, which is imported only where a model is written
 import numpy as np
 
+from romeo_harness.core.geometry import invert_se3
 from romeo_harness.report.export.fusion import Keyframe, PointCloud, depth_agreement
 from romeo_harness.report.export.record import ExportError
-from romeo_harness.core.geometry import invert_se3
 
 # COLMAP's pixel origin is the corner of the top-left pixel; OpenCV's is its centre.
 COLMAP_PIXEL_OFFSET = 0.5

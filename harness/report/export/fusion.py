@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from romeo_harness.core.camera import Camera
-from romeo_harness.report.export.record import ExportError
 from romeo_harness.core.geometry import Sim3, invert_se3
+from romeo_harness.report.export.record import ExportError
 
 
 @dataclass(frozen=True)

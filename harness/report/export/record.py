@@ -18,8 +18,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from romeo_harness.core.errors import HarnessError, TrajectoryError
-from romeo_harness.run.store import MARKER, StoreError, read_estimate_trajectory, read_json, read_run
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.run.store import (
+    MARKER,
+    StoreError,
+    read_estimate_trajectory,
+    read_json,
+    read_run,
+)
 
 if TYPE_CHECKING:
     from romeo_harness.core.sequence import Sequence

@@ -27,9 +27,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.report.export.fusion import Keyframe, PointCloud
 from romeo_harness.report.export.record import ExportError
-from romeo_harness.core.trajectory import Trajectory
 
 if TYPE_CHECKING:
     from romeo_harness.core.sequence import Sequence as DataSequence

@@ -23,16 +23,29 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from romeo_harness.core.association import DEFAULT_MAX_DT_S, associate
 from romeo_harness.core.alignment import fit_alignment
+from romeo_harness.core.association import DEFAULT_MAX_DT_S, associate
 from romeo_harness.core.errors import AlignmentError, AssociationError
-from romeo_harness.report.export.fusion import FusionConfig, Keyframe, PointCloud, depth_camera, fuse_keyframes
-from romeo_harness.report.export.record import ExportError, RunRecord, check_sequence_matches, engine_setting, load_record_sequence, read_record
+from romeo_harness.core.geometry import Sim3
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.report.export.fusion import (
+    FusionConfig,
+    Keyframe,
+    PointCloud,
+    depth_camera,
+    fuse_keyframes,
+)
+from romeo_harness.report.export.record import (
+    ExportError,
+    RunRecord,
+    check_sequence_matches,
+    engine_setting,
+    load_record_sequence,
+    read_record,
+)
 from romeo_harness.report.export.rerun_recording import RerunConfig
 from romeo_harness.report.figures.plane import world_up
-from romeo_harness.core.geometry import Sim3
 from romeo_harness.run.store import atomic_write_json
-from romeo_harness.core.trajectory import Trajectory
 
 if TYPE_CHECKING:
     from romeo_harness.core.sequence import Sequence

@@ -5,8 +5,18 @@
 trajectories and arrays and return Figures, for notebooks and other reports.
 """
 
-from romeo_harness.report.figures.plots import FigureError, plot_error_along_trajectory, plot_residual_flow, plot_trajectories_top_down
-from romeo_harness.report.figures.sequence import SequenceFigures, save_figure, write_sequence_figures, write_store_figures
+from romeo_harness.report.figures.plots import (
+    FigureError,
+    plot_error_along_trajectory,
+    plot_residual_flow,
+    plot_trajectories_top_down,
+)
+from romeo_harness.report.figures.sequence import (
+    SequenceFigures,
+    save_figure,
+    write_sequence_figures,
+    write_store_figures,
+)
 
 __all__ = [
     "FigureError",

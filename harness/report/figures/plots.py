@@ -24,9 +24,9 @@ from matplotlib.lines import Line2D
 
 from romeo_harness.core.association import DEFAULT_MAX_DT_S, associate
 from romeo_harness.core.errors import AlignmentError, AssociationError, HarnessError
-from romeo_harness.report.figures.plane import top_down_plane
 from romeo_harness.core.metrics import absolute_error
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.report.figures.plane import top_down_plane
 
 GT_STYLE = {"color": "black", "linewidth": 1.6, "linestyle": "--"}
 MODE_TITLES = {

@@ -21,10 +21,22 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.report.export.record import ExportError, RunRecord, engine_setting, load_record_sequence, sequence_records, store_sequences
-from romeo_harness.report.figures.plane import world_up
-from romeo_harness.report.figures.plots import plot_error_along_trajectory, plot_residual_flow, plot_trajectories_top_down
+from romeo_harness.core.files import atomic_write
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.report.export.record import (
+    ExportError,
+    RunRecord,
+    engine_setting,
+    load_record_sequence,
+    sequence_records,
+    store_sequences,
+)
+from romeo_harness.report.figures.plane import world_up
+from romeo_harness.report.figures.plots import (
+    plot_error_along_trajectory,
+    plot_residual_flow,
+    plot_trajectories_top_down,
+)
 
 if TYPE_CHECKING:
     from romeo_harness.core.sequence import Sequence
@@ -49,9 +61,7 @@ def save_figure(fig: Figure, stem: Path | str, dpi: int = PNG_DPI) -> list[Path]
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = [stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".pdf")]
     for path in paths:
-        tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-        fig.savefig(tmp, dpi=dpi)
-        tmp.replace(path)
+        atomic_write(path, lambda fh, fmt=path.suffix[1:]: fig.savefig(fh, dpi=dpi, format=fmt))
     return paths
 
 

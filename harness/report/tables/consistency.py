@@ -30,8 +30,24 @@ import pandas as pd
 
 from romeo_harness.report.tables.layout import TableOptions
 from romeo_harness.report.tables.model import Table
-from romeo_harness.report.tables.published import DISCREPANCIES_FILE, PAPER_DIR, MethodInfo, PaperTable, YamlDocument, expect_mapping, load_methods, load_paper_tables, published_frame, records_from_frame
-from romeo_harness.report.tables.vo_table import SLAM_SPEC, VO_SPEC, build_slam_table, build_vo_table
+from romeo_harness.report.tables.published import (
+    DISCREPANCIES_FILE,
+    PAPER_DIR,
+    MethodInfo,
+    PaperTable,
+    YamlDocument,
+    expect_mapping,
+    load_methods,
+    load_paper_tables,
+    published_frame,
+    records_from_frame,
+)
+from romeo_harness.report.tables.vo_table import (
+    SLAM_SPEC,
+    VO_SPEC,
+    build_slam_table,
+    build_vo_table,
+)
 
 CHECKS = ("appendix_average", "main_from_appendix", "group_mean", "cross_table")
 EPS = 1e-9  # float noise in sums of printed decimals

@@ -19,7 +19,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from romeo_harness.report.tables.model import METRIC_INFO, Cell, Table, TableColumn, TableRow, rank_rows
+from romeo_harness.report.tables.model import (
+    METRIC_INFO,
+    Cell,
+    Table,
+    TableColumn,
+    TableRow,
+    rank_rows,
+)
 from romeo_harness.report.tables.published import PaperTable, load_methods
 from romeo_harness.report.tables.records import CELL_COLUMNS, check_cells
 

@@ -20,8 +20,8 @@ import numpy as np
 import pandas as pd
 
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.run.store import ResultsStore, read_json, summarize
 from romeo_harness.report.tables.published import RECORD_COLUMNS, RECORD_METRIC_COLUMNS
+from romeo_harness.run.store import ResultsStore, read_json, summarize
 
 CELL_COLUMNS = ("method", "dataset", "metric", "value", "state", "n_sequences")
 STATES = ("value", "lost", "missing")

@@ -24,8 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.run.store import atomic_write_text, jsonable
+from romeo_harness.core.files import atomic_write_text
 from romeo_harness.report.tables.model import METRIC_INFO, Cell, Table, TableColumn, TableRow
+from romeo_harness.run.store import jsonable
 
 LOST_TEXT = "--"
 MISSING_TEXT = "n/a"
