@@ -3,7 +3,7 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
 
-.PHONY: setup test test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
+.PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
 	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo clean-venv
 
 setup: $(STAMP)
@@ -22,6 +22,17 @@ $(STAMP): requirements.txt requirements-dev.txt constraints.txt pyproject.toml
 
 test: $(STAMP)
 	$(PY) -m pytest
+
+# Static checks: ruff (pyflakes, import order) and the import-linter layer contracts of
+# pyproject.toml, read from the installed layout (the three folders as romeo_harness.*).
+LINT_TREE := build/lint
+lint: $(STAMP)
+	$(PY) -m ruff check .
+	rm -rf $(LINT_TREE) && mkdir -p $(LINT_TREE)/romeo_harness
+	cp -r harness/. $(LINT_TREE)/romeo_harness/
+	cp -r datasets $(LINT_TREE)/romeo_harness/datasets
+	cp -r methods $(LINT_TREE)/romeo_harness/methods
+	cd $(LINT_TREE) && PYTHONPATH=. $(CURDIR)/.venv/bin/lint-imports $(CURDIR)/pyproject.toml
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
@@ -141,7 +152,7 @@ bench-metrics: $(STAMP)
 	$(PY) -m harness.bench.metrics --out reports/bench/metrics.md
 
 bench-vo: $(STAMP)
-	$(PY) -m harness.bench.vo --out reports/bench/vo.md
+	$(PY) -m romeo_harness.bench.vo --out reports/bench/vo.md
 
 clean-venv:
 	rm -rf .venv
