@@ -9,8 +9,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -62,11 +60,3 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(f"  {name}: skipped ({result.skipped.get(name, '')})")
     return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m harness.export``: the same as ``python -m harness export`` (one parser,
-    one logging setup and one error policy, in harness/cli.py)."""
-    from romeo_harness.cli import main as harness_main
-
-    return harness_main(["export", *(sys.argv[1:] if argv is None else argv)])

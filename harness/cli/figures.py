@@ -10,8 +10,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Sequence
 from pathlib import Path
 
 from romeo_harness.core.errors import HarnessError
@@ -73,11 +71,3 @@ def run(args: argparse.Namespace) -> int:
         for name, reason in figures.skipped.items():
             print(f"{dataset}/{sequence}: {name} skipped ({reason})")
     return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m harness.figures``: the same as ``python -m harness figures`` (one parser,
-    one logging setup and one error policy, in harness/cli.py)."""
-    from romeo_harness.cli import main as harness_main
-
-    return harness_main(["figures", *(sys.argv[1:] if argv is None else argv)])
