@@ -148,8 +148,10 @@ regress: $(STAMP)
 regress-update: $(STAMP)
 	$(PY) -m harness regress --update --baseline configs/regress/baseline.yaml --jobs 2
 
+# `python -m harness evaluate` against evo's three commands as fresh processes (and both in
+# one process), on a generated 100k-pose pair and KITTI 00: reports/bench/metrics.md (~4 min).
 bench-metrics: $(STAMP)
-	$(PY) -m harness.bench.metrics --out reports/bench/metrics.md
+	$(PY) -m romeo_harness.bench.metrics --out reports/bench/metrics.md
 
 bench-vo: $(STAMP)
 	$(PY) -m romeo_harness.bench.vo --out reports/bench/vo.md

@@ -22,8 +22,8 @@ import numpy as np
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.config import build_config
 from romeo_harness.core.errors import DatasetError, DatasetNotFound, HarnessError
-from romeo_harness.core.formats import is_float
 from romeo_harness.core.sequence import Frame, Sequence
+from romeo_harness.core.text_table import data_lines, is_float, split_fields
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.datasets.preprocess import Preprocess
 
@@ -33,11 +33,13 @@ logger = logging.getLogger(__name__)
 class DatasetAdapter(ABC):
     """Reads one benchmark's native download layout.
 
-    Subclasses set ``name`` (the registry key) and ``environment``; they do every
-    calibration, unit and colour-order conversion once, here at the boundary.
+    Subclasses set ``name`` (the registry key), ``display_name`` (as tables print it) and
+    ``environment``; they do every calibration, unit and colour-order conversion once,
+    here at the boundary. The contract: datasets/README.md.
     """
 
     name: str = ""
+    display_name: ClassVar[str] = ""  # "" prints the name
     version: int = 1  # bump when loading changes any number that comes out
     Config: ClassVar[type | None] = None  # a frozen dataclass of options, checked at init
 
@@ -178,9 +180,6 @@ def relative(path: Path, base: Path) -> str:
 # --------------------------------------------------------------------------- text files
 
 
-_SPLIT = re.compile(r"[,\s]+")
-
-
 def subfolders_with(root: Path, marker: str) -> list[str]:
     """Sorted names of the folders under ``root`` that contain ``marker`` (file or folder):
     how every adapter recognises a sequence in its native layout."""
@@ -199,21 +198,16 @@ def require_file(path: Path, hint: str = "") -> Path:
 def read_rows(path: Path, skip_lines: int = 0) -> list[tuple[int, list[str]]]:
     """(1-based line number, tokens) of each data line: '#' comments and blanks dropped.
 
-    Tokens split on commas and whitespace, so CSV and space-separated index files read
-    alike; the first ``skip_lines`` lines (headers without '#') are ignored.
+    The trajectory readers' tokeniser (commas and/or whitespace), so index files read as
+    trajectory files do; the first ``skip_lines`` lines (headers without '#') are ignored.
     """
     require_file(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
         raise DatasetError(f"{path}: not a text file ({exc.reason})") from None
-    rows = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
-        if number <= skip_lines or not stripped or stripped.startswith("#"):
-            continue
-        rows.append((number, [tok for tok in _SPLIT.split(stripped) if tok]))
-    return rows
+    numbers, lines = data_lines(text, skip_lines=skip_lines)
+    return [(number, split_fields(line)) for number, line in zip(numbers, lines)]
 
 
 def parse_floats(path: Path, number: int, tokens: list[str], expected: str) -> list[float]:

@@ -79,6 +79,7 @@ class CambridgeLandmarks(NativeLayoutAdapter):
     """Cambridge videos by ``"<Scene>/seqN"`` (or ``"<Scene>"``, see module doc)."""
 
     name = "cambridge"
+    display_name = "Cambridge"
     Config: ClassVar[type] = CambridgeOptions
     environment = "outdoor"
     notes = ("Cambridge GT is an SfM reconstruction scaled by its authors: approximately metric",)

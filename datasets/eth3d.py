@@ -26,6 +26,7 @@ class Eth3dSlam(TumLayoutAdapter):
     """ETH3D SLAM sequences by folder name (``cables_1``) or scene name."""
 
     name = "eth3d"
+    display_name = "ETH3D"
     environment = "indoor"
     default_size: ClassVar[tuple[int, int]] = (739, 458)
 

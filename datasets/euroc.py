@@ -48,6 +48,7 @@ class EurocMav(NativeLayoutAdapter):
     """EuRoC sequences by folder name (``V1_01_easy``) or short name (``V101``)."""
 
     name = "euroc"
+    display_name = "EuRoC"
     Config: ClassVar[type] = EurocOptions
     environment = "indoor"
 

@@ -58,6 +58,7 @@ class FourSeasons(NativeLayoutAdapter):
     """4Seasons recordings by folder name (``recording_2020-10-07_14-47-51``) or scene alias."""
 
     name = "four_seasons"
+    display_name = "4Seasons"
     Config: ClassVar[type] = FourSeasonsOptions
     environment = "outdoor"
 

@@ -52,6 +52,7 @@ class KittiOdometry(NativeLayoutAdapter):
     """KITTI sequences by folder name under ``sequences/`` (``"00"``; ``"0"`` works too)."""
 
     name = "kitti"
+    display_name = "KITTI Odometry"
     Config: ClassVar[type] = KittiOptions
     environment = "outdoor"
 
@@ -77,6 +78,8 @@ class KittiOdometry(NativeLayoutAdapter):
         listing = seq_dir / "times.txt"
         stamps = read_kitti_times(require_file(listing))
         images = seq_dir / self.conf.camera
+        if not images.is_dir():
+            raise DatasetError(f"{images}: not found; {camera_hint(seq_dir)}")
         paths = tuple(images / f"{i:06d}.png" for i in range(stamps.shape[0]))
         return FrameIndex(listing, stamps, paths)
 
@@ -97,6 +100,23 @@ class KittiOdometry(NativeLayoutAdapter):
         cam0_from_cam = cam0_from_camera(projection)
         world_from_cam = world_from_cam0.world_from_cam @ cam0_from_cam
         return Trajectory(world_from_cam0.timestamps_s, world_from_cam)
+
+
+def camera_hint(seq_dir: Path) -> str:
+    """Which camera folders a sequence has and how to pick one: a download of the grey
+    images only (data_odometry_gray.zip) has image_0 and image_1, not image_2.
+
+    >>> camera_hint(Path("/no/such/sequences/00"))
+    'sequences/00 has no image_0..image_3 folder'
+    """
+    shown = f"{seq_dir.parent.name}/{seq_dir.name}"
+    present = sorted(p.name for p in seq_dir.glob("image_[0-3]") if p.is_dir())
+    if not present:
+        return f"{shown} has no image_0..image_3 folder"
+    if len(present) == 1:
+        return (f"{shown} has {present[0]} only; set camera: {present[0]} "
+                f"(--dataset-set camera={present[0]})")
+    return f"{shown} has {', '.join(present)}; set camera: to one of them"
 
 
 def read_calib(path: Path) -> dict[str, np.ndarray]:

@@ -109,6 +109,7 @@ class TumRgbd(TumLayoutAdapter):
     """TUM RGB-D sequences by folder name, e.g. ``rgbd_dataset_freiburg1_desk`` or ``fr1/desk``."""
 
     name = "tum_rgbd"
+    display_name = "TUM-RGBD"
     Config: ClassVar[type] = TumRgbdOptions
     environment = "indoor"
 

@@ -106,6 +106,56 @@ class Estimate:
     logs: Mapping[str, str] = field(default_factory=dict)
 
 
+# What an ORACLE input reads from the ground truth. A record names each one its run used,
+# and every table marks such a row: it bounds what a method can do, it is no model's result.
+ORACLE_INPUTS: tuple[str, ...] = (
+    "gt_poses",  # the output poses are ground truth plus noise (gt_noisy)
+    "gt_depth_prior",  # the monocular depth prior is ground-truth depth plus noise
+    "gt_flow",  # the correspondences come from ground-truth depth and poses
+    "gt_mvs",  # the multi-view depth prior is ground-truth depth plus noise
+)
+
+
+@dataclass(frozen=True)
+class DepthPrior:
+    """The monocular depth prior a run used: the configured model, and whether ground
+    truth stood in for it (configured as the ORACLE, or its fallback when the model's
+    weights were absent)."""
+
+    name: str
+    oracle: bool = False
+    fell_back: bool = False  # the configured model could not run: the ORACLE replaced it
+
+
+@dataclass(frozen=True)
+class MethodFacts:
+    """What a method declares about its inputs, stored in every record it writes, so a
+    table knows which rows used ground truth without reading a log or importing methods."""
+
+    uses_ground_truth_poses: bool = False
+    oracle: tuple[str, ...] = ()  # names from ORACLE_INPUTS, in that order
+    sensor: str = "mono"
+    depth_prior: DepthPrior | None = None
+
+    def __post_init__(self) -> None:
+        unknown = [name for name in self.oracle if name not in ORACLE_INPUTS]
+        if unknown:
+            raise MethodError(f"unknown ORACLE input(s) {unknown}; expected some of {ORACLE_INPUTS}")
+        if self.uses_ground_truth_poses != ("gt_poses" in self.oracle):
+            raise MethodError("uses_ground_truth_poses must be True exactly when oracle holds "
+                              f"'gt_poses'; got {self.uses_ground_truth_poses} with {self.oracle}")
+        object.__setattr__(self, "oracle", tuple(n for n in ORACLE_INPUTS if n in self.oracle))
+
+
+def oracle_facts(gt_poses: bool = False, depth_prior: DepthPrior | None = None,
+                 gt_flow: bool = False, gt_mvs: bool = False, sensor: str = "mono") -> MethodFacts:
+    """MethodFacts from which inputs were ground truth (the ORACLE names follow)."""
+    used = {"gt_poses": gt_poses, "gt_depth_prior": depth_prior is not None and depth_prior.oracle,
+            "gt_flow": gt_flow, "gt_mvs": gt_mvs}
+    return MethodFacts(uses_ground_truth_poses=gt_poses, sensor=sensor, depth_prior=depth_prior,
+                       oracle=tuple(name for name, on in used.items() if on))
+
+
 class VOMethod(ABC):
     """Monocular VO fed one frame at a time (DPVO/DROID ``__call__`` + ``terminate``).
 
@@ -119,10 +169,27 @@ class VOMethod(ABC):
     is_metric: ClassVar[bool] = False  # claims metric scale (RoMeO: True)
     uses_ground_truth: ClassVar[bool] = False  # oracle baseline: receives SequenceInfo.gt
     needs_images: ClassVar[bool] = True  # False: frames carry an empty (0, 0, 3) image
+    sensor: ClassVar[str] = "mono"  # the camera input it reads (a record's ``sensor``)
 
     def __init__(self, conf: Any, device: str = "cpu") -> None:
         self.conf = conf
         self.device = device
+
+    @classmethod
+    def class_facts(cls) -> MethodFacts:
+        """What the class alone declares: a method that ``uses_ground_truth`` builds its
+        poses from it. Records written without an instance (the worker died) carry this."""
+        return oracle_facts(gt_poses=bool(cls.uses_ground_truth), sensor=cls.sensor)
+
+    def declared_facts(self) -> MethodFacts:
+        """What this run's record says about its inputs, asked once the run is over.
+
+        The safe default marks a method that receives ground truth (``uses_ground_truth``,
+        also when set per instance) as using ground-truth poses. A plugin whose ground
+        truth feeds something else, or whose inputs depend on its config (an ORACLE flow or
+        prior), overrides this and must not fail when the run stopped early.
+        """
+        return oracle_facts(gt_poses=bool(self.uses_ground_truth), sensor=self.sensor)
 
     @abstractmethod
     def start(self, camera: Camera, info: SequenceInfo) -> None:

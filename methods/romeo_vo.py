@@ -9,6 +9,10 @@ and which MVS). The mono prior is DPT-Hybrid (``mono.weights`` or the default we
 location); when its weights are absent and the dataset has GT depth, ``oracle_fallback``
 uses the ORACLE noisy prior (GT depth through the ``default`` noise profile, about
 DPT-Hybrid's error) and says so; with neither, the run fails saying what to configure.
+
+The engine, flow models and Estimate come from the engine library ``methods/vo``; RoMeO's
+own mechanisms from ``methods/romeo``. Every model (learned flow, mono depth, MVS) is built
+on the method's device (``--device``).
 """
 
 from __future__ import annotations
@@ -22,23 +26,28 @@ import numpy as np
 from romeo_harness.core.camera import Camera
 from romeo_harness.core.sequence import Frame
 from romeo_harness.methods.base import (
+    DepthPrior,
     Estimate,
     MethodError,
+    MethodFacts,
     MethodUnavailable,
     SequenceInfo,
     VOMethod,
+    oracle_facts,
 )
-from romeo_harness.methods.droid_vo import (
+from romeo_harness.methods.priors import MonoDepthConfig, MVSConfig, make_mono_depth, make_mvs
+from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth
+from romeo_harness.methods.vo import (
+    EngineConfig,
     FlowConfig,
+    GlobalBAConfig,
+    VOEngine,
+    check_device,
     engine_estimate,
     make_flow,
     remember_for_oracle,
     with_keyframe_archive,
 )
-from romeo_harness.methods.priors import MonoDepthConfig, MVSConfig, make_mono_depth, make_mvs
-from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth
-from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
-from romeo_harness.methods.vo.global_ba import GlobalBAConfig
 
 logger = logging.getLogger(__name__)
 
@@ -62,7 +71,7 @@ class RomeoVO(VOMethod):
         note: str = ""  # what this variant cannot reproduce here (kept with every result)
 
     def __init__(self, conf, device: str = "cpu") -> None:
-        super().__init__(conf, device)
+        super().__init__(conf, check_device(device))
         if not 0.1 <= conf.resize <= 1.0:
             raise MethodError(f"resize must be in [0.1, 1], got {conf.resize}")
         self.uses_ground_truth = conf.flow.model == "oracle"
@@ -73,7 +82,7 @@ class RomeoVO(VOMethod):
     def _make_mono(self, first: Frame):
         """The configured mono model; without its weights, the ORACLE fallback if allowed."""
         try:
-            return make_mono_depth(self.conf.mono, self._info.environment), ""
+            return make_mono_depth(self.conf.mono, self._info.environment, self.device), ""
         except MethodUnavailable as exc:
             where = f"{self._info.dataset}/{self._info.name}"
             if not self.conf.oracle_fallback:
@@ -87,21 +96,24 @@ class RomeoVO(VOMethod):
             reason = (f"no weights for mono model {self.conf.mono.model!r} ({exc}); using the ORACLE "
                       f"prior: ground-truth depth through the {profile} noise profile")
             logger.warning("%s: %s", where, reason)
-            return make_mono_depth(oracle, self._info.environment), reason
+            return make_mono_depth(oracle, self._info.environment, self.device), reason
 
     def _start_engine(self, first: Frame) -> None:
         mono, self._fallback_reason = self._make_mono(first)
         if mono is None:
             raise MethodError("mono.model 'none' is DROID-VO (configs/methods/droid_vo.yaml), not RoMeO")
-        mvs = make_mvs(self.conf.mvs, self._info.environment) if self.conf.guidance.use_mvs else None
+        mvs = (make_mvs(self.conf.mvs, self._info.environment, self.device)
+               if self.conf.guidance.use_mvs else None)
         camera = self._working_camera(first.camera)
         self._guidance = RomeoDepth(mono, self.conf.guidance, self._info.environment,
                                     self.conf.engine.grid_factor, mvs)
         flow = make_flow(self.conf.flow, camera, self._info, self._stamps, self._depth,
-                         self.conf.engine.grid_factor)
+                         self.conf.engine.grid_factor, self.device)
         self._engine = VOEngine(camera, flow, self.conf.engine, depth=self._guidance)
         self._mono_name = mono.name + (" (ORACLE: ground truth + noise)" if mono.is_oracle else "")
         self._mvs_name = "none" if mvs is None else mvs.name + (" (ORACLE)" if mvs.is_oracle else "")
+        self._depth_prior = DepthPrior(self.conf.mono.model, mono.is_oracle, bool(self._fallback_reason))
+        self._mvs_oracle = mvs is not None and mvs.is_oracle
         logger.info("%s/%s: mono prior %s, MVS %s, regularisation %s", self._info.dataset,
                     self._info.name, self._mono_name, self._mvs_name, self.conf.guidance.regularization)
 
@@ -118,6 +130,15 @@ class RomeoVO(VOMethod):
         image = cv2.resize(frame.image, size, interpolation=cv2.INTER_AREA)
         depth = None if frame.depth_m is None else cv2.resize(frame.depth_m, size, interpolation=cv2.INTER_NEAREST)
         return image, depth
+
+    def declared_facts(self) -> MethodFacts:
+        """ORACLE inputs: the flow by config; the priors as built (the mono ORACLE may be
+        the fallback), or as configured when the run stopped before its first frame."""
+        configured = DepthPrior(self.conf.mono.model, oracle=self.conf.mono.model == "oracle")
+        mvs_oracle = self.conf.guidance.use_mvs and self.conf.mvs.model == "oracle"
+        return oracle_facts(depth_prior=getattr(self, "_depth_prior", configured),
+                            gt_flow=self.conf.flow.model == "oracle",
+                            gt_mvs=getattr(self, "_mvs_oracle", mvs_oracle))
 
     # ------------------------------------------------------------ plugin contract
 

@@ -2,6 +2,7 @@
 # Paper appendix, table "Cambridge": the six scenes. The paper does not say which video
 # (seqN) of a scene it ran; a bare scene name loads the video with the most test frames,
 # or scene_sequences.<Scene>=seqN. Name "<Scene>/seqN" to pick one directly.
+adapter: romeo_harness.datasets.cambridge:CambridgeLandmarks  # the registry key is this file's name
 data_root: data/cambridge  # holds <Scene>/{dataset_train.txt,dataset_test.txt,seqN/}
 sequences: [GreatCourt, KingsCollege, OldHospital, ShopFacade, StMarysChurch, Street]
 split: all  # frames of both split files, ordered by frame number

@@ -3,6 +3,7 @@
 # selected"; the paper does NOT name the recordings. A scene name resolves to the single
 # <scene>_* folder present; where several are (e.g. einstein_1, einstein_2), set
 # recordings.<scene>=<folder>.
+adapter: romeo_harness.datasets.eth3d:Eth3dSlam  # the registry key is this file's name
 data_root: data/eth3d  # holds <scene>_<N>/ folders (training sequences)
 sequences: [cables, camera_shake, desk_changing, einstein, planar, mannequin_face, sfm_lab_room]
 recordings:

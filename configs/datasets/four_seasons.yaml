@@ -3,6 +3,7 @@
 # selected"; the paper does NOT name the recordings. Set recordings.<scene> to the
 # recording_<date> folder you downloaded (the sample in shared/data/real is
 # recording_2020-10-07_14-47-51; its scene is not stated there either).
+adapter: romeo_harness.datasets.four_seasons:FourSeasons  # the registry key is this file's name
 data_root: data/four_seasons  # holds recording_<date>/ folders and calibration/
 sequences: [business_campus, old_town, parking_garage, neighborhood, office_loop, city_loop, countryside]
 recordings:

@@ -1,5 +1,6 @@
 # KITTI Odometry (datasets/kitti.py, key kitti). Outdoor, car, 10 Hz.
 # Paper appendix, table "KITTI Odometry": sequences 00 and 03-10 (01 and 02 are not used).
+adapter: romeo_harness.datasets.kitti:KittiOdometry  # the registry key is this file's name
 data_root: data/kitti  # holds [dataset/]sequences/XX/ and [dataset/]poses/XX.txt
 sequences: ["00", "03", "04", "05", "06", "07", "08", "09", "10"]
 camera: image_2  # left colour camera; GT is moved from camera 0 to it (P2's 4th column)

@@ -1,5 +1,6 @@
 # TUM RGB-D (datasets/tum_rgbd.py, key tum_rgbd). Indoor, handheld Kinect, 30 Hz.
 # Paper appendix, table "TUM-RGBD": the nine fr1 sequences.
+adapter: romeo_harness.datasets.tum_rgbd:TumRgbd  # the registry key is this file's name
 data_root: data/tum_rgbd  # holds rgbd_dataset_freiburg1_*/ folders as downloaded
 sequences:
   - rgbd_dataset_freiburg1_360

@@ -5,6 +5,10 @@ its videos). Each unit is seeded from (suite seed, dataset, unit name) only, so 
 independent of each other and of the order they are made in. A unit is complete when its
 marker (written last, holding a fingerprint of its resolved spec) exists; an interrupted
 or re-configured unit is deleted and redone, a complete one is skipped.
+
+The suite's datasets are the keys of its config's ``datasets`` (each a dataset registry
+key, written under ``<out>/<key>`` by the layout writer its ``layout`` names); the suite
+keeps no list of its own, so the adapters that read the folders back are the registry's.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 import yaml
 
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.config import REPO_ROOT
 from romeo_harness.datasets.synthetic import motion as motions
 from romeo_harness.datasets.synthetic.layouts import WRITERS, Video
 from romeo_harness.datasets.synthetic.photometric import (
@@ -42,8 +47,7 @@ logger = logging.getLogger(__name__)
 
 GENERATOR_VERSION = 3  # bump when the same spec would produce different bytes
 MARKER = ".synthetic_complete.json"
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "synthetic" / "suite.yaml"
-DATASET_KEYS = ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd")
+DEFAULT_CONFIG = REPO_ROOT / "configs" / "synthetic" / "suite.yaml"
 _DATASET_FIELDS = {"layout", "scene", "motion", "fps", "intrinsics", "sensor", "sequences"}
 _VARIANT_FIELDS = {"size", "frames", "sequences"}
 _MOTION_OPTIONS = {
@@ -135,6 +139,9 @@ def plan_suite(variant: str, seed: int = 0, config: dict | None = None) -> list[
             raise SuiteError(f"variant {variant!r} names unknown dataset {dataset!r}")
         base = config["datasets"][dataset]
         _check_keys(f"datasets.{dataset}", base, _DATASET_FIELDS)
+        if base.get("layout") not in WRITERS:
+            raise SuiteError(f"datasets.{dataset}.layout: {base.get('layout')!r} is not a layout "
+                             f"writer; choose from {sorted(WRITERS)}")
         _check_keys(f"variants.{variant}.{dataset}", chosen, _VARIANT_FIELDS)
         for name in chosen["sequences"]:
             if name not in base["sequences"]:
@@ -333,12 +340,18 @@ def generate_suite(
     """Generate (or complete) a variant of the suite under ``out_root``.
 
     Returns:
-        Data root per dataset key (``out_root / key``), laid out like the real download
-        folders: kitti/dataset/{sequences,poses}, four_seasons/{calibration,recording_*},
-        cambridge/<Scene>, euroc/<seq>/mav0, eth3d/<seq>, tum_rgbd/rgbd_dataset_freiburg1_*.
+        Data root per dataset key (``out_root / key``), in the variant's order, laid out like
+        the real download folders: kitti/dataset/{sequences,poses},
+        four_seasons/{calibration,recording_*}, cambridge/<Scene>, euroc/<seq>/mav0,
+        eth3d/<seq>, tum_rgbd/rgbd_dataset_freiburg1_*.
     """
     out_root = Path(out_root)
     specs = plan_suite(variant, seed, load_config(config_path))
     for _ in generate_units(specs, out_root, workers):
         pass
-    return {key: out_root / key for key in DATASET_KEYS if any(s.dataset == key for s in specs)}
+    return {key: out_root / key for key in suite_datasets(specs)}
+
+
+def suite_datasets(specs: list[UnitSpec]) -> list[str]:
+    """The dataset keys of planned units, in the variant's order, each once."""
+    return list(dict.fromkeys(spec.dataset for spec in specs))

@@ -8,6 +8,7 @@ when every checked sequence loads cleanly, 2 otherwise.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from romeo_harness.core.errors import HarnessError
@@ -34,14 +35,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="sequence to check (repeatable; default: every sequence found under the root)",
     )
     check.add_argument(
-        "--set", action="append", default=[], metavar="KEY=VALUE",
-        help="adapter option override, e.g. --set camera=image_3 (repeatable)",
+        "--dataset-set", dest="dataset_set", action="append", default=[], metavar="KEY=VALUE",
+        help="dataset adapter option, e.g. --dataset-set camera=image_0 (repeatable, as in "
+        "`run`; the old --set still works but is deprecated)",
     )
+    check.add_argument("--set", dest="dataset_set", action=DeprecatedAlias,
+                       help=argparse.SUPPRESS)
     check.set_defaults(func=run_check)
 
 
+class DeprecatedAlias(argparse._AppendAction):
+    """``--set``, the old spelling of ``--dataset-set``: still works, with a warning."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(f"warning: {option_string} is deprecated here; use --dataset-set (as `run` does)",
+              file=sys.stderr)
+        super().__call__(parser, namespace, values, option_string)
+
+
 def run_check(args: argparse.Namespace) -> int:
-    config = load_dataset_config(args.dataset, args.set)
+    config = load_dataset_config(args.dataset, args.dataset_set)
     root = Path(args.root) if args.root else config.data_root
     adapter = DATASETS.get(args.dataset)(root, **config.options)
     if not isinstance(adapter, NativeLayoutAdapter):
@@ -52,8 +65,9 @@ def run_check(args: argparse.Namespace) -> int:
         print(f"{root}: dataset root not found")
         return EXIT_PROBLEMS
     if not names:
-        print(f"{root}: no {args.dataset} sequence folders found (see datasets/{args.dataset}.py "
-              "for the expected layout)")
+        where = type(adapter).__module__
+        print(f"{root}: no {args.dataset} sequence folders found (see {where} for the expected "
+              "layout)")
         return EXIT_PROBLEMS
     bad = 0
     for name in names:

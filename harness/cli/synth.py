@@ -9,10 +9,10 @@ from pathlib import Path
 from tqdm import tqdm
 
 from romeo_harness.datasets.synthetic.suite import (
-    DATASET_KEYS,
     generate_units,
     load_config,
     plan_suite,
+    suite_datasets,
 )
 
 
@@ -43,9 +43,8 @@ def _run(args: argparse.Namespace) -> int:
         written += was_written
     elapsed = time.perf_counter() - start
     print(f"{written} written, {len(specs) - written} already complete, {elapsed:.1f} s")
-    for key in DATASET_KEYS:
-        if any(spec.dataset == key for spec in specs):
-            print(f"{key}: {args.out / key}")
+    for key in suite_datasets(specs):
+        print(f"{key}: {args.out / key}")
     if args.contact_sheet is not None:
         from romeo_harness.report.contact_sheet import write_contact_sheet
 

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING, Any
 
 from romeo_harness.core.config import REPO_ROOT
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.run.config_files import config_dirs, load_yaml
 
 if TYPE_CHECKING:
     from romeo_harness.report.tables.model import Table
@@ -29,7 +28,6 @@ logger = logging.getLogger(__name__)
 PAPER = "PAPER"
 EXIT_DISCREPANCY = 1
 FORMATS = ("md", "tex", "csv")  # harness.tables.render.FORMATS, without importing pandas
-DATASET_KEYS = ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd")
 # kind -> (the paper's table it follows, its builder, help). Builders are imported when a
 # table is built, so that `python -m harness <other command>` does not import pandas.
 KINDS: dict[str, tuple[str, str, str]] = {
@@ -75,8 +73,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     common.add_argument("--formats", default=",".join(FORMATS),
                         help=f"comma-separated, from {', '.join(FORMATS)}")
     common.add_argument("--complete", action="store_true",
-                        help="a dataset's cell needs every sequence listed in "
-                        "configs/datasets/<key>.yaml (else n/a)")
+                        help="a dataset's cell needs every sequence its YAML lists "
+                        "(configs/datasets/<key>.yaml; else n/a)")
     for kind, (_, _, text) in KINDS.items():
         q = kinds.add_parser(kind, parents=[common], help=text, description=f"Build {text}.")
         q.set_defaults(func=_run_table, kind=kind)
@@ -87,21 +85,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         "configs/paper/discrepancies.yaml.",
     )
     check.set_defaults(func=_run_paper_check)
-
-
-def dataset_sequences() -> dict[str, list[str]]:
-    """Dataset key -> the paper's sequence list, from configs/datasets/<key>.yaml."""
-    out = {}
-    for key in DATASET_KEYS:
-        path = next((d / "datasets" / f"{key}.yaml" for d in config_dirs()
-                     if (d / "datasets" / f"{key}.yaml").is_file()), None)
-        if path is None:
-            raise TableCommandError(f"configs/datasets/{key}.yaml not found (needed by --complete)")
-        sequences = load_yaml(path).get("sequences")
-        if not isinstance(sequences, list) or not sequences:
-            raise TableCommandError(f"{path}: expected a non-empty `sequences` list")
-        out[key] = [str(s) for s in sequences]
-    return out
 
 
 def _formats(text: str) -> list[str]:
@@ -148,13 +131,15 @@ def _provenance(args: argparse.Namespace, source: dict[str, Any], alignment: str
 def build_from_args(args: argparse.Namespace) -> "Table":
     """The table the arguments ask for, provenance included."""
     from romeo_harness.report.tables.layout import TableOptions, published_cells
-    from romeo_harness.report.tables.published import load_paper_table, paper_records
+    from romeo_harness.report.tables.paper_records import paper_records
+    from romeo_harness.report.tables.published import load_paper_table
     from romeo_harness.report.tables.records import (
         store_attributes,
         store_oracles,
         store_provenance,
         store_records,
     )
+    from romeo_harness.run.dataset_config import dataset_sequences
 
     spec_name, target, _ = KINDS[args.kind]
     module, name = target.split(":")

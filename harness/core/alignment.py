@@ -8,7 +8,6 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from romeo_harness.core.errors import AlignmentError
 from romeo_harness.core.geometry import Sim3
@@ -68,6 +67,8 @@ def umeyama(src: np.ndarray, dst: np.ndarray, with_scale: bool) -> Sim3:
 
 def _posyaw(src: np.ndarray, dst: np.ndarray, up_axis: int) -> Sim3:
     """Translation + rotation about the gravity axis (4-DoF, for VIO and gravity-aware VO)."""
+    from scipy.spatial.transform import Rotation  # here, so `evaluate` never imports scipy
+
     if src.shape[0] < 2:
         raise AlignmentError(f"need at least 2 poses for position+yaw alignment, got {src.shape[0]}")
     a, b = [k for k in range(3) if k != up_axis]

@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 from romeo_harness.core.errors import AssociationError
 from romeo_harness.core.geometry import se3_from_rt
@@ -130,6 +129,8 @@ def interpolate_poses(traj: Trajectory, stamps_s: np.ndarray) -> Trajectory:
     Stamps outside the trajectory's range take the end pose (callers only ask within
     their association window of it).
     """
+    from scipy.spatial.transform import Rotation, Slerp  # only --interpolate pays the import
+
     stamps_s = np.asarray(stamps_s, np.float64)
     t = np.clip(stamps_s, traj.timestamps_s[0], traj.timestamps_s[-1])
     if len(traj) == 1:

@@ -5,12 +5,17 @@ Every reader returns a :class:`~harness.trajectory.Trajectory` or raises
 expected. Real files are messy, so readers accept what the field writes:
 
 - comment lines starting with ``#`` (and a CSV header line without ``#``), blank lines,
-  CRLF line ends, comma or whitespace separators;
+  CRLF line ends, comma or whitespace separators (the tokeniser of
+  :mod:`~romeo_harness.core.text_table`);
 - KITTI files with a leading frame-index column (13 values, as kitti-odom-eval writes);
 - EuRoC stamps written as ``1403715274312143104.0000000000``.
 
 Quaternions are normalised when converted to rotation matrices, but one whose norm is
 off by more than ``QUAT_NORM_TOL`` is an error: that is a corrupted line, not rounding.
+
+Each reader is a ``_*_from_table`` check-and-build over a parsed table; a well-formed
+file is parsed in one numpy call, anything else (or any fault found) line by line, so
+errors read the same either way (:func:`~romeo_harness.core.text_table.read_table`).
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from romeo_harness.core.geometry import (
     se3_from_rt,
     wxyz_to_xyzw,
 )
+from romeo_harness.core.text_table import Layout, Table, read_table
 from romeo_harness.core.trajectory import Trajectory, first_bad_rotation
 
 FORMATS = ("tum", "kitti", "euroc")
@@ -37,100 +43,6 @@ QUAT_NORM_TOL = 1e-3
 # A seconds stamp above this is a nanosecond (or millisecond) stamp in the wrong file:
 # 1e11 s is year 5138, while Unix time in ns is ~1.4e18 and in ms ~1.4e12.
 MAX_PLAUSIBLE_SECONDS = 1e11
-
-_SPLIT = re.compile(r"[,\s]+")
-
-
-def _read_text(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FormatError(path, None, "file not found") from None
-    except UnicodeDecodeError as exc:
-        raise FormatError(path, None, f"not a text file ({exc.reason})") from None
-    except OSError as exc:
-        raise FormatError(path, None, f"cannot read ({exc.strerror})") from None
-
-
-def _data_lines(text: str) -> tuple[list[int], list[str]]:
-    """(1-based line numbers, stripped text) of the non-comment, non-blank lines."""
-    numbers, lines = [], []
-    for number, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
-        if stripped and stripped[0] not in "#%":
-            numbers.append(number)
-            lines.append(stripped)
-    return numbers, lines
-
-
-def _tokens(line: str) -> list[str]:
-    return [tok for tok in _SPLIT.split(line) if tok]
-
-
-def _is_header(tokens: list[str]) -> bool:
-    """A header line without '#': no token is a number (a malformed data line has some)."""
-    return not any(is_float(tok) for tok in tokens)
-
-
-def _parse_table(
-    path: Path, expected: str, columns: tuple[int, ...], skip_header: bool = True
-) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """Parse data lines into a float array; every row must have one of ``columns`` counts.
-
-    Returns (values (N, C), 1-based line numbers (N,), the stripped data lines). With
-    ``columns`` ending in -1, rows may be wider and only the first columns are kept.
-    numpy's C parser reads well-formed files; only when it refuses one does the
-    line-by-line parser run, to say exactly where and why.
-    """
-    numbers, lines = _data_lines(_read_text(path))
-    if skip_header and lines and _is_header(_tokens(lines[0])):
-        numbers, lines = numbers[1:], lines[1:]
-    if not lines:
-        raise FormatError(path, None, f"no poses found; expected lines '{expected}'")
-    open_ended = columns[-1] == -1
-    allowed = [c for c in columns if c != -1]
-    width = len(_tokens(lines[0]))
-    if (not open_ended and width not in allowed) or width < min(allowed):
-        raise FormatError(path, numbers[0], f"{width} values, expected '{expected}'")
-    keep = width if not open_ended else max(min(allowed), min(width, max(allowed)))
-    try:
-        delimiter = "," if "," in lines[0] else None
-        values = np.loadtxt(lines, delimiter=delimiter, comments=None, ndmin=2, dtype=np.float64)
-        if values.shape != (len(lines), width):
-            raise ValueError("shape")
-    except ValueError:
-        values = _parse_rows(path, numbers, lines, width, expected)
-    values = values[:, :keep]
-    bad = np.flatnonzero(~np.isfinite(values).all(axis=1))
-    if bad.size:
-        raise FormatError(path, numbers[bad[0]], "NaN or infinite value; poses must be finite")
-    return values, np.asarray(numbers), lines
-
-
-def _parse_rows(path: Path, numbers: list[int], lines: list[str], width: int, expected: str) -> np.ndarray:
-    """Line-by-line parse that raises at the first bad line."""
-    values = np.empty((len(lines), width))
-    for i, (number, line) in enumerate(zip(numbers, lines)):
-        tokens = _tokens(line)
-        if len(tokens) != width:
-            raise FormatError(
-                path, number, f"{len(tokens)} values, expected {width} like line {numbers[0]}"
-            )
-        try:
-            values[i] = [float(tok) for tok in tokens]
-        except ValueError:
-            bad = next(tok for tok in tokens if not is_float(tok))
-            raise FormatError(path, number, f"'{bad}' is not a number; expected '{expected}'") from None
-    return values
-
-
-def is_float(token: str) -> bool:
-    try:
-        float(token)
-    except ValueError:
-        return False
-    return True
-
 
 def _check_stamps(
     path: Path, stamps: np.ndarray, lines: np.ndarray, unit_hint: str, duplicates: str = "error"
@@ -193,11 +105,16 @@ def _build(path: Path, stamps: np.ndarray, poses: np.ndarray, lines: np.ndarray)
 # --------------------------------------------------------------------------- TUM
 
 
+_TUM = Layout("timestamp tx ty tz qx qy qz qw", (8,))
+
+
 def read_tum(path: Path | str, duplicates: str = "error") -> Trajectory:
     """Read ``timestamp tx ty tz qx qy qz qw`` lines (seconds; world_from_cam)."""
-    path = Path(path)
-    expected = "timestamp tx ty tz qx qy qz qw"
-    values, lines, _ = _parse_table(path, expected, (8,))
+    return read_table(Path(path), _TUM, _tum_from_table, duplicates)
+
+
+def _tum_from_table(path: Path, table: Table, duplicates: str) -> Trajectory:
+    values, lines = table.values, table.lines
     hint = "a TUM file holds seconds (EuRoC files hold ns: use the euroc format)"
     keep = _check_stamps(path, values[:, 0], lines, hint, duplicates)
     values, lines = values[keep], lines[keep]
@@ -217,12 +134,18 @@ def write_tum(path: Path | str, traj: Trajectory) -> None:
 # --------------------------------------------------------------------------- KITTI
 
 
+_KITTI_TIMES = Layout("one timestamp in seconds per line", (1,))
+_KITTI = Layout("12 values (row-major 3x4 pose), optionally after a frame index", (12, 13), False)
+
+
 def read_kitti_times(path: Path | str) -> np.ndarray:
     """Read KITTI ``times.txt``: one timestamp in seconds per line."""
-    path = Path(path)
-    values, lines, _ = _parse_table(path, "one timestamp in seconds per line", (1,))
-    stamps = values[:, 0]
-    _check_stamps(path, stamps, lines, "times.txt holds seconds")
+    return read_table(Path(path), _KITTI_TIMES, _times_from_table)
+
+
+def _times_from_table(path: Path, table: Table) -> np.ndarray:
+    stamps = table.values[:, 0]
+    _check_stamps(path, stamps, table.lines, "times.txt holds seconds")
     return stamps
 
 
@@ -236,9 +159,11 @@ def read_kitti(path: Path | str, times: Path | str | np.ndarray | None = None) -
         FormatError: malformed line, non-rotation, or rows that cannot be matched to
             times.txt (fewer rows than times without a frame-index column).
     """
-    path = Path(path)
-    expected = "12 values (row-major 3x4 pose), optionally after a frame index"
-    values, lines, _ = _parse_table(path, expected, (12, 13), skip_header=False)
+    return read_table(Path(path), _KITTI, _kitti_from_table, times)
+
+
+def _kitti_from_table(path: Path, table: Table, times: Path | str | np.ndarray | None) -> Trajectory:
+    values, lines = table.values, table.lines
     if values.shape[1] == 13:
         index = values[:, 0]
         if np.any(index != np.round(index)) or np.any(index < 0):
@@ -294,6 +219,10 @@ def write_kitti(path: Path | str, traj: Trajectory) -> None:
 # --------------------------------------------------------------------------- EuRoC
 
 
+_EUROC = Layout("timestamp_ns, px, py, pz, qw, qx, qy, qz[, ...]", (8, -1))
+_FIRST_FIELD = re.compile(r"[^,\s]+")  # a row's first field, as split_fields would give it
+
+
 def _parse_ns(token: str) -> int:
     """Integer nanoseconds from '123', '123.000' or '1.23e18' (the last loses precision)."""
     if "." in token and "e" not in token.lower():
@@ -318,10 +247,13 @@ def read_euroc(path: Path | str, duplicates: str = "error") -> Trajectory:
     biases follow the quaternion); only the first 8 are used. Stamps are converted from
     integer nanoseconds to seconds exactly once, here.
     """
-    path = Path(path)
-    expected = "timestamp_ns, px, py, pz, qw, qx, qy, qz[, ...]"
-    values, lines, rows = _parse_table(path, expected, (8, -1))
-    ns = np.array([_parse_ns(_tokens(row)[0]) for row in rows], dtype=np.int64)
+    return read_table(Path(path), _EUROC, _euroc_from_table, duplicates)
+
+
+def _euroc_from_table(path: Path, table: Table, duplicates: str) -> Trajectory:
+    values, lines = table.values, table.lines
+    # The stamps again from their text: float64 cannot hold 19-digit nanoseconds exactly.
+    ns = np.array([_parse_ns(_FIRST_FIELD.search(row).group()) for row in table.rows], dtype=np.int64)
     stamps = ns_to_seconds(ns)
     keep = _check_stamps(path, stamps, lines, "stamps were divided by 1e9 already", duplicates)
     values, lines, stamps = values[keep], lines[keep], stamps[keep]

@@ -2,8 +2,10 @@
 
 Conventions: a pose ``b_from_a`` is a (4, 4) matrix mapping points in frame a to frame b;
 batches are (N, 4, 4). Quaternion order is always in the name (``quat_xyzw``,
-``quat_wxyz``); scipy's ``Rotation`` does the conversions so no quaternion algebra is
-written by hand here.
+``quat_wxyz``). scipy's ``Rotation`` does the conversions, imported only when one is
+called, except quaternion -> matrix: every TUM and EuRoC read needs it, so it is scipy's
+own formula in numpy (bit-identical: tests/harness/test_io.py), which keeps the
+half-second scipy.spatial import out of ``evaluate``.
 """
 
 from __future__ import annotations
@@ -11,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 @dataclass(frozen=True)
@@ -100,6 +101,7 @@ def rotation_angle_rad(rotation: np.ndarray) -> np.ndarray:
     Uses atan2(|axis part|, trace part) rather than arccos((tr - 1) / 2), which loses
     about half the significant digits for the small angles of frame-to-frame errors.
 
+    >>> from scipy.spatial.transform import Rotation
     >>> rot = Rotation.from_euler("z", 30, degrees=True).as_matrix()
     >>> round(float(np.degrees(rotation_angle_rad(rot))), 12)
     30.0
@@ -117,12 +119,29 @@ def rotation_angle_rad(rotation: np.ndarray) -> np.ndarray:
 
 
 def matrix_from_quat_xyzw(quat_xyzw: np.ndarray) -> np.ndarray:
-    """(N, 4) quaternions (x, y, z, w; normalised here) to (N, 3, 3) rotations."""
-    return Rotation.from_quat(quat_xyzw).as_matrix()
+    """(N, 4) quaternions (x, y, z, w; normalised here) to (N, 3, 3) rotations.
+
+    The operations of scipy's ``Rotation.from_quat(q).as_matrix()`` in the same order,
+    so the result is the same to the last bit.
+    """
+    q = np.asarray(quat_xyzw, dtype=np.float64)
+    norm = np.sqrt(q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2] + q[:, 3] * q[:, 3])
+    if np.any(norm == 0):
+        raise ValueError("found a quaternion of zero norm")
+    x, y, z, w = (q / norm[:, None]).T
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    out = np.empty((q.shape[0], 3, 3))
+    out[:, 0] = np.stack([x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw)], axis=-1)
+    out[:, 1] = np.stack([2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw)], axis=-1)
+    out[:, 2] = np.stack([2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2], axis=-1)
+    return out
 
 
 def quat_xyzw_from_matrix(rotation: np.ndarray) -> np.ndarray:
     """(N, 3, 3) rotations to (N, 4) unit quaternions (x, y, z, w), w >= 0."""
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_matrix(rotation).as_quat(canonical=True)
 
 

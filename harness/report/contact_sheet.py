@@ -1,11 +1,12 @@
 """A contact sheet of a generated suite: a few frames of every sequence on one PNG.
 
-Frames are read back through the dataset adapters (not from the generator), so the sheet
-shows what a method receives; it is there to be looked at: do the frames look like rooms
-and streets, is anything black, blown out, torn or upside down.
+Frames are read back through the run layer's dataset registry (not from the generator),
+so the sheet shows what a method receives; it is there to be looked at: do the frames
+look like rooms and streets, is anything black, blown out, torn or upside down. A row is
+a sequence of a folder under the suite root named after a registered dataset.
 
-    python -m datasets.synthetic.contact_sheet --root outputs/synthetic_bench \
-        --out reports/synthetic/contact_sheet_bench.png
+    python -m harness synth --variant bench --out outputs/synthetic_bench \
+        --contact-sheet reports/synthetic/contact_sheet_bench.png
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from romeo_harness.datasets.synthetic.suite import DATASET_KEYS
 from romeo_harness.run.plugins import DATASETS
 
 FRAMES = 4
@@ -27,9 +27,9 @@ BACKGROUND = (32, 32, 32)
 
 
 def sheet_rows(root: Path | str) -> list[tuple[str, str]]:
-    """(dataset key, sequence name) of every sequence under a suite root, in suite order."""
+    """(dataset key, sequence name) of every sequence under a suite root, in registry order."""
     root = Path(root)
-    return [(key, name) for key in DATASET_KEYS if (root / key).is_dir()
+    return [(key, name) for key in DATASETS.names() if (root / key).is_dir()
             for name in DATASETS.get(key)(root / key).sequence_names()]
 
 
@@ -58,7 +58,8 @@ def contact_sheet(root: Path | str, frames: int = FRAMES,
     root = Path(root)
     rows = sheet_rows(root)
     if not rows:
-        raise FileNotFoundError(f"{root}: no synthetic dataset folders ({', '.join(DATASET_KEYS)})")
+        raise FileNotFoundError(f"{root}: no folder named after a registered dataset "
+                                f"({', '.join(DATASETS.names())})")
     sheet = np.full((*sheet_size(len(rows), frames, tile_wh), 3), BACKGROUND, np.uint8)
     y = GAP_PX
     for key, name in rows:

@@ -14,7 +14,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -99,6 +99,14 @@ def _cuda(device: str) -> Any:
     return torch if torch.cuda.is_available() else None
 
 
+def _synchroniser(cuda: Any, device: str) -> Callable[[], None]:
+    """A call that waits for the job's CUDA device to finish its queued work (a no-op off
+    CUDA): CUDA kernels run asynchronously, so a timer read without it measures launches."""
+    if cuda is None:
+        return lambda: None
+    return lambda: cuda.cuda.synchronize(device)
+
+
 @contextmanager
 def deadline(seconds: float | None) -> Iterator[None]:
     """Raise JobTimeout in this (main) thread after ``seconds``; a no-op elsewhere.
@@ -143,23 +151,26 @@ def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: Frame
         cuda.cuda.reset_peak_memory_stats()
     timer.rss_start_mb = _max_rss_mb()
     phase, index = "start", -1
+    sync = _synchroniser(cuda, method.device)
     try:
+        sync()
         t0 = time.perf_counter()
         method.start(seq.camera, info)
+        sync()
         timer.start_s = time.perf_counter() - t0
         for index in range(len(seq)):
             phase = "track"
             frame = _load_frame(seq, index, method.needs_images, timer)
+            sync()  # work queued before (frame loading) is not this call's
             t0 = time.perf_counter()
             method.track(frame)
-            if cuda is not None:
-                cuda.cuda.synchronize()
+            sync()  # kernels the call queued are part of its time
             timer.frame_s.append(time.perf_counter() - t0)
         phase = "finish"
+        sync()
         t0 = time.perf_counter()
         estimate = method.finish()
-        if cuda is not None:
-            cuda.cuda.synchronize()
+        sync()
         timer.finish_s = time.perf_counter() - t0
     except (JobTimeout, _FrameLoadError):
         raise

@@ -10,23 +10,24 @@ from __future__ import annotations
 import logging
 import os
 import tempfile
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.sequence import Sequence
-from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo
+from romeo_harness.methods.base import Estimate, MethodError, MethodFacts, RunStatus, SequenceInfo
 from romeo_harness.run.frame_loop import FrameTimer, JobTimeout, deadline, run_method
 from romeo_harness.run.job import Job, JobResult, build_method, dataset_class
+from romeo_harness.run.plugins import method_class
 from romeo_harness.run.provenance import collect_provenance, now_utc
+from romeo_harness.run.record import RunRecord, write_record
 from romeo_harness.run.scoring import (
     eval_settings,
     metrics_record,
     metrics_stale,
     recompute_metrics,
 )
-from romeo_harness.run.store import check_same_config, read_json, read_run, write_record
+from romeo_harness.run.store import check_same_config, read_run
 
 logger = logging.getLogger(__name__)
 
@@ -44,13 +45,12 @@ def execute_job(job: Job) -> JobResult:
     existing = read_run(record_dir)
     if existing is not None and not job.overwrite:
         check_same_config(record_dir, job.config_hash, job.resolved_config())
-        if job.recompute_metrics or metrics_stale(record_dir, job):
+        if job.recompute_metrics or metrics_stale(existing, job):
             metrics = recompute_metrics(job)
-            return JobResult(job.key, "recomputed", existing["status"]["state"],
-                             existing["status"]["message"], str(record_dir), metrics)
-        return JobResult(job.key, "skipped", existing["status"]["state"],
-                         existing["status"]["message"], str(record_dir),
-                         read_json(record_dir / "metrics.json"))
+            return JobResult(job.key, "recomputed", existing.status.state,
+                             existing.status.message, str(record_dir), metrics)
+        return JobResult(job.key, "skipped", existing.status.state, existing.status.message,
+                         str(record_dir), dict(existing.metrics))
     return _run_and_record(job)
 
 
@@ -59,6 +59,7 @@ def _run_and_record(job: Job) -> JobResult:
     timer = FrameTimer()
     settings = eval_settings(job)
     seq: Sequence | None = None
+    method = None
     estimate: Estimate
     try:
         with deadline(job.timeout_s):
@@ -84,31 +85,42 @@ def _run_and_record(job: Job) -> JobResult:
     timing = timer.summary(job.device)
     metrics = metrics_record(estimate.status, estimate.trajectory, seq.gt, len(seq),
                              timing["fps"], settings, job.alignment)
-    return _write(job, estimate, metrics, timing, started, len(seq))
+    facts = method.declared_facts() if method is not None else None
+    return _write(job, estimate, metrics, timing, started, len(seq), facts)
 
 
 def _write(job: Job, estimate: Estimate, metrics: dict[str, Any], timing: dict[str, Any],
-           started: str, n_frames: int | None) -> JobResult:
+           started: str, n_frames: int | None, facts: MethodFacts | None = None) -> JobResult:
+    """Write the job's record. ``facts``: what the method instance declared; None (no
+    instance: it was never built, or its worker died) takes what its class declares."""
     status = estimate.status
-    run = {
-        "key": asdict(job.key),
-        "method": job.method,
-        "config_hash": job.config_hash,
-        "config": job.resolved_config(),
-        "status": status.to_dict(),
-        "n_frames": n_frames,
-        "started": started,
-        "finished": now_utc(),
-        "worker_pid": os.getpid(),
-    }
+    if facts is None:
+        facts = method_class(job.method).class_facts()
+    if not isinstance(facts, MethodFacts):
+        raise MethodError(f"method {job.method!r}: declared_facts() returned {facts!r}; "
+                          "expected a MethodFacts")
     provenance = {
         **(job.provenance or collect_provenance()),
         "resolved_config": job.resolved_config(),
         "eval": dict(job.eval),
         "dataset_root": job.root,
     }
-    write_record(job.record_dir, run=run, metrics=metrics, timing=timing, provenance=provenance,
-                 estimate=estimate)
+    record = RunRecord(
+        record_dir=Path(job.record_dir),
+        key=job.key,
+        config_hash=job.config_hash,
+        status=status,
+        method=job.method,
+        config=job.resolved_config(),
+        n_frames=n_frames,
+        started=started,
+        finished=now_utc(),
+        worker_pid=os.getpid(),
+        metrics=metrics,
+        timing=timing,
+        provenance=provenance,
+    ).with_facts(facts)
+    write_record(record, estimate)
     first_line = status.message.splitlines()[0] if status.message else ""
     logger.info("%s: %s %s", job.key, status.state, first_line)
     return JobResult(job.key, "ran", status.state, status.message, job.record_dir, metrics)

@@ -20,13 +20,9 @@ from romeo_harness.core.metrics import absolute_error
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import RunStatus
 from romeo_harness.run.job import Job, dataset_class
-from romeo_harness.run.store import (
-    jsonable,
-    read_estimate_trajectory,
-    read_json,
-    read_run,
-    update_metrics,
-)
+from romeo_harness.run.record import RunRecord, update_metrics
+from romeo_harness.run.record_files import jsonable, read_estimate_trajectory
+from romeo_harness.run.store import read_run
 
 logger = logging.getLogger(__name__)
 
@@ -109,8 +105,9 @@ def eval_settings(job: Job) -> EvalSettings:
     return build_config(EvalSettings, job.eval, where="eval settings")
 
 
-def metrics_stale(record_dir: Path, job: Job) -> bool:
-    metrics = read_json(record_dir / "metrics.json")
+def metrics_stale(record: RunRecord, job: Job) -> bool:
+    """Whether the record was scored with other eval settings, alignment or metrics code."""
+    metrics = record.metrics
     return (
         metrics.get("settings") != jsonable(asdict(eval_settings(job)))
         or metrics.get("alignment") != list(job.alignment)
@@ -121,20 +118,19 @@ def metrics_stale(record_dir: Path, job: Job) -> bool:
 def recompute_metrics(job: Job) -> dict[str, Any]:
     """Re-evaluate a finished record from its stored trajectory (no method is run)."""
     record_dir = Path(job.record_dir)
-    run = read_run(record_dir)
-    if run is None:
+    record = read_run(record_dir)
+    if record is None:
         raise HarnessError(f"{record_dir}: no finished record to re-evaluate")
     traj = read_estimate_trajectory(record_dir)
     gt = None
     if traj is not None:  # ground truth is only needed when there is something to score
         gt = dataset_class(job.dataset)(job.root, **job.dataset_options).load(job.key.sequence).gt
-    timing = read_json(record_dir / "timing.json")
     metrics = metrics_record(
-        RunStatus.from_dict(run["status"]),
+        record.status,
         traj,
         gt,
-        run.get("n_frames") or 0,
-        timing.get("fps"),
+        record.n_frames or 0,
+        record.timing.get("fps"),
         eval_settings(job),
         job.alignment,
     )

@@ -187,10 +187,11 @@ def check_views(who: str, ref_image, src_images, ref_cam_from_world, src_cam_fro
     Raises:
         MethodError: naming ``who`` and what was expected.
     """
-    ref = np.asarray(ref_image, dtype=np.float32)
+    # Copies: a model owns its inputs (the engine hands out read-only views of its images).
+    ref = np.array(ref_image, dtype=np.float32)
     if ref.ndim != 2 or min(ref.shape) < 2:
         raise MethodError(f"{who}: ref_image must be an (H, W) grey image, got shape {ref.shape}")
-    srcs = tuple(np.asarray(s, dtype=np.float32) for s in src_images)
+    srcs = tuple(np.array(s, dtype=np.float32) for s in src_images)
     if not srcs:
         raise MethodError(f"{who}: needs at least one source image")
     if not all(np.isfinite(image).all() for image in (ref, *srcs)):

@@ -106,12 +106,12 @@ class PlaneSweepMVS(MVSModel):
         K = _scaled_intrinsics(views.intrinsics, sx, sy)
         K_inv = np.linalg.inv(K)
         lo, hi = views.inv_depth_range
-        hypotheses = torch.linspace(lo, hi, cfg.n_hypotheses, dtype=torch.float64)
+        dev = self.device  # every tensor of the sweep is created there
+        hypotheses = torch.linspace(lo, hi, cfg.n_hypotheses, dtype=torch.float64, device=dev)
         n = cfg.n_hypotheses
-        dev = self.device
 
         box = _BoxMean((hc, wc), cfg.window_px, dev)
-        ref = torch.from_numpy(_resize(views.ref_image, (hc, wc))).to(dev)[None, None]
+        ref = torch.as_tensor(_resize(views.ref_image, (hc, wc)), device=dev)[None, None]
         mu_r = box(ref)
         var_r = (box(ref * ref) - mu_r**2).clamp_min(0.0)
         textured_r = var_r > cfg.min_texture**2
@@ -128,8 +128,8 @@ class PlaneSweepMVS(MVSModel):
             src_from_ref = src_pose @ ref_from_world_inv
             A = K @ src_from_ref[:3, :3] @ K_inv
             b = K @ src_from_ref[:3, 3]
-            Ap = torch.from_numpy((A @ pixels).astype(np.float32))  # (3, N)
-            bt = torch.from_numpy(b.astype(np.float32))
+            Ap = torch.as_tensor((A @ pixels).astype(np.float32), device=dev)  # (3, N)
+            bt = torch.as_tensor(b.astype(np.float32), device=dev)
             z = Ap[2][None] + q * bt[2]  # (D, N): homogeneous K (R K^-1 p + q t)
             z_safe = torch.where(z > 1e-6, z, torch.ones_like(z))
             x_px = (Ap[0][None] + q * bt[0]) / z_safe
@@ -138,15 +138,15 @@ class PlaneSweepMVS(MVSModel):
                       & (y_px >= r) & (y_px <= hc - 1 - r))
             grid = torch.stack([x_px * (2.0 / max(wc - 1, 1)) - 1.0,
                                 y_px * (2.0 / max(hc - 1, 1)) - 1.0], -1)
-            grid = grid.reshape(n, hc, wc, 2).to(dev)
-            src = torch.from_numpy(_resize(src_image, (hc, wc))).to(dev)[None, None]
+            grid = grid.reshape(n, hc, wc, 2)
+            src = torch.as_tensor(_resize(src_image, (hc, wc)), device=dev)[None, None]
             warped = F.grid_sample(src.expand(n, 1, hc, wc), grid, mode="bilinear",
                                    padding_mode="border", align_corners=True)  # (D, 1, h, w)
             mu_s = box(warped)
             var_s = (box(warped * warped) - mu_s**2).clamp_min(0.0)
             cov = box(warped * ref) - mu_s * mu_r
             zncc = cov / torch.sqrt((var_s * var_r).clamp_min(1e-12))
-            visible = inside.reshape(n, 1, hc, wc).to(dev)
+            visible = inside.reshape(n, 1, hc, wc)
             usable = visible & textured_r & (var_s > cfg.min_texture**2)
             cost = torch.where(usable, 1.0 - zncc.clamp(-1.0, 1.0), torch.ones_like(zncc))
             cost_sum += torch.where(visible, cost, torch.zeros_like(cost))
@@ -158,7 +158,7 @@ class PlaneSweepMVS(MVSModel):
         else:
             cost = torch.where(seen > 0, cost_min, torch.ones_like(cost_min))
         coverage = (seen > 0).float()
-        return cost[:, 0], coverage[:, 0], hypotheses.float().to(dev)
+        return cost[:, 0], coverage[:, 0], hypotheses.float()
 
     def _decide(self, cost: torch.Tensor, coverage: torch.Tensor, hypotheses: torch.Tensor,
                 out_shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:

@@ -14,16 +14,13 @@ The engine works on grey images, so "colour" here is grey intensity in [0, 1].
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
 import torch
 
+from romeo_harness.methods.vo import WindowView
 from romeo_harness.methods.vo.projective import reproject
-
-if TYPE_CHECKING:
-    from romeo_harness.methods.vo.engine import VOEngine
 
 
 def grid_image(grey: np.ndarray, grid_shape: tuple[int, int]) -> np.ndarray:
@@ -31,40 +28,42 @@ def grid_image(grey: np.ndarray, grid_shape: tuple[int, int]) -> np.ndarray:
     return cv2.resize(grey, (grid_shape[1], grid_shape[0]), interpolation=cv2.INTER_AREA)
 
 
-def photometric_error(engine: "VOEngine", position: int, inv_depth: torch.Tensor | None = None) -> float:
+def photometric_error(window: WindowView, position: int,
+                      inv_depth: np.ndarray | torch.Tensor | None = None) -> float:
     """eta for window keyframe ``position`` over its outgoing edges (NaN if none overlap).
 
     Evaluated on the 1/8 grid, as the paper's p_i and d_i are: the images are area-averaged
     to that resolution, so eta measures gross misregistration (a wrong depth scale moves
-    pixels by whole grid cells) rather than sub-pixel texture alignment.
+    pixels by whole grid cells) rather than sub-pixel texture alignment. Pixels are weighted
+    by the flow confidence of the edge's last measurement (1 for an edge not yet measured).
 
     Args:
+        window: the engine's read-only window (``engine.window``).
         inv_depth: (h, w) inverse depth to evaluate instead of the keyframe's current one.
     """
-    window = engine.window
-    poses = torch.stack([kf.cam_from_world for kf in window])
-    rho = torch.stack([kf.inv_depth for kf in window])
+    poses = torch.from_numpy(window.poses())
+    rho = torch.from_numpy(window.inv_depths())
     if inv_depth is not None:
-        rho = rho.clone()
-        rho[position] = inv_depth
-    h, w = engine.grid_shape
+        rho[position] = torch.as_tensor(inv_depth, dtype=torch.float64)
+    h, w = window.grid_shape
     source = window[position]
-    source_image = grid_image(source.grey, engine.grid_shape)
-    pairs = [(a, b) for a, b in engine.window_edges() if a == position]
+    source_image = grid_image(source.grey, window.grid_shape)
+    pairs = [(a, b) for a, b in window.pairs() if a == position]
     if not pairs:
         return float("nan")
     ii = torch.tensor([a for a, _ in pairs])
     jj = torch.tensor([b for _, b in pairs])
-    rep = reproject(poses, rho, engine.intrinsics, ii, jj)
+    intrinsics = torch.tensor(window.intrinsics, dtype=torch.float64)
+    rep = reproject(poses, rho, intrinsics, ii, jj)
     total, weight_sum = 0.0, 0.0
     for e, (_, b) in enumerate(pairs):
         coords = rep.coords[e].reshape(h, w, 2).numpy().astype(np.float32)
         inside = (rep.valid[e].reshape(h, w).numpy() & (coords[..., 0] >= 0) & (coords[..., 0] <= w - 1)
                   & (coords[..., 1] >= 0) & (coords[..., 1] <= h - 1))
-        warped = cv2.remap(grid_image(window[b].grey, engine.grid_shape), coords[..., 0], coords[..., 1],
+        warped = cv2.remap(grid_image(window[b].grey, window.grid_shape), coords[..., 0], coords[..., 1],
                            cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        edge = engine.edges.get((source.frame_index, window[b].frame_index))
-        confidence = np.ones((h, w)) if edge is None else edge.weight[:, 0].reshape(h, w).numpy()
+        edge = window.edges.get((source.frame_index, window[b].frame_index))
+        confidence = np.ones((h, w)) if edge is None else edge.confidence
         weight = confidence * inside
         total += float((weight * (source_image - warped) ** 2).sum())
         weight_sum += float(weight.sum())

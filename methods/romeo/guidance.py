@@ -11,7 +11,9 @@
   keyframe's depth and d*, and its 20 % least confident pixels are dropped from later flow
   and BA.
 
-State is kept only for keyframes still in the engine's window (bounded memory).
+State is kept only for keyframes still in the engine's window (bounded memory). The hooks
+read the window through ``engine.window`` (read-only) and replace a depth only through
+``engine.set_keyframe_depth``.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import torch
 
 from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
-from romeo_harness.methods.vo.ba import DepthPrior
+from romeo_harness.methods.vo import DepthPrior, KeyframeView, WindowAccess, WindowView
 
 REGULARIZATION_MODES = ("adaptive", "always", "never")
 
@@ -154,27 +156,29 @@ class RomeoDepth:
         weight = gates[:, None, None] * self.config.lam * confidence
         return DepthPrior(depth=depth, weight=weight)
 
-    def after_iteration(self, engine, iteration):
-        newest = engine.window[-1]
+    def after_iteration(self, engine: WindowAccess, iteration: int) -> bool:
+        window = engine.window
+        newest = window[-1]
         state = self.keyframes.get(newest.frame_index)
         if state is None:
             return False
         if iteration == 1 and self.config.regularization == "adaptive" and self.gate.active:
-            eta_prime = photometric_error(engine, len(engine.window) - 1, state.mono_inv_depth)
+            eta_prime = photometric_error(window, len(window) - 1, state.mono_inv_depth)
             state.eta_prime = eta_prime
             state.gate = self.gate.decide(eta_prime)
         if (iteration == self.config.mvs_after_iteration and self.config.use_mvs
-                and self.mvs is not None and len(engine.window) >= 3
-                and engine.n_keyframes > self.config.gate_warmup_keyframes):
-            return self._maybe_mvs(engine, newest, state)
+                and self.mvs is not None and len(window) >= 3
+                and window.n_keyframes > self.config.gate_warmup_keyframes):
+            return self._maybe_mvs(engine, state)
         return False
 
-    def after_keyframe(self, engine):
-        newest = engine.window[-1]
+    def after_keyframe(self, engine: WindowAccess) -> None:
+        window = engine.window
+        newest = window[-1]
         state = self.keyframes.get(newest.frame_index)
         if (self.config.regularization == "adaptive" and not self.gate.active
-                and engine.n_keyframes >= self.config.gate_warmup_keyframes):
-            self.gate.set_initial(photometric_error(engine, len(engine.window) - 1))
+                and window.n_keyframes >= self.config.gate_warmup_keyframes):
+            self.gate.set_initial(photometric_error(window, len(window) - 1))
             self.log.eta_init = self.gate.eta_init if self.gate.active else float("nan")
         if state is not None:
             self.log.frames.append(newest.frame_index)
@@ -184,29 +188,38 @@ class RomeoDepth:
 
     # ------------------------------------------------------------ MVS
 
-    def _maybe_mvs(self, engine, newest, state: _KeyframeGuidance) -> bool:
-        k2, k1, k = engine.window[-3:]
-        poses = [kf.cam_from_world.numpy() for kf in (k2, k1, k)]
-        if not mvs_condition(*poses, self.config.mvs_min_translation_m, self.config.mvs_angle_deg):
+    def _maybe_mvs(self, engine: WindowAccess, state: _KeyframeGuidance) -> bool:
+        """Eq. 3 on the last three keyframes; if it holds and the MVS answers for most of
+        the grid, the newest keyframe's depth and d* become the MVS depth (through the
+        engine) and its least confident pixels leave flow and BA."""
+        window = engine.window
+        k2, k1, k = window[-3:]
+        if not mvs_condition(k2.cam_from_world, k1.cam_from_world, k.cam_from_world,
+                             self.config.mvs_min_translation_m, self.config.mvs_angle_deg):
             return False
-        rho = newest.inv_depth.numpy()
-        margin = self.config.mvs_depth_margin
-        inv_range = (float(np.percentile(rho, 2)) / margin, float(np.percentile(rho, 98)) * margin)
-        cam = engine.working_camera
-        depth, confidence = self.mvs.estimate(k.grey, [k1.grey, k2.grey], poses[2], [poses[1], poses[0]],
-                                              (cam.fx, cam.fy, cam.cx, cam.cy), inv_range, engine.grid_shape,
-                                              frame_index=newest.frame_index, gt_depth_m=state.gt_depth_m)
-        depth = np.asarray(depth, np.float64)
+        depth, confidence = self._mvs_depth(window, k, (k1, k2), state)
         valid = np.isfinite(depth) & (depth > 0)
         if valid.mean() < 0.5:
             return False  # the MVS found too little: keep the BA depth
         depth = np.where(valid, depth, np.median(depth[valid]))
         keep = np.asarray(confidence) > np.quantile(np.asarray(confidence), self.config.mvs_drop_fraction)
-        newest.inv_depth = torch.as_tensor(1.0 / depth, dtype=torch.float64)
-        newest.keep = torch.as_tensor(keep & valid)
+        engine.set_keyframe_depth(k.frame_index, depth, keep & valid)
         state.target_depth = torch.as_tensor(depth, dtype=torch.float64)
         state.mvs = True
         return True
+
+    def _mvs_depth(self, window: WindowView, ref: KeyframeView, sources: tuple[KeyframeView, ...],
+                   state: _KeyframeGuidance) -> tuple[np.ndarray, np.ndarray]:
+        """(h, w) float64 MVS depth of ``ref`` from ``sources`` and its confidence."""
+        margin = self.config.mvs_depth_margin
+        inv_range = (float(np.percentile(ref.inv_depth, 2)) / margin,
+                     float(np.percentile(ref.inv_depth, 98)) * margin)
+        cam = window.working_camera
+        depth, confidence = self.mvs.estimate(
+            ref.grey, [s.grey for s in sources], ref.cam_from_world,
+            [s.cam_from_world for s in sources], (cam.fx, cam.fy, cam.cx, cam.cy), inv_range,
+            window.grid_shape, frame_index=ref.frame_index, gt_depth_m=state.gt_depth_m)
+        return np.asarray(depth, np.float64), confidence
 
     def _forget(self, keyframe_indices: list[Any]) -> None:
         if not keyframe_indices:

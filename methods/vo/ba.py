@@ -3,9 +3,10 @@
 The normal equations split into a small pose block B, a diagonal depth block C (a pixel's
 inverse depth appears only in its own keyframe's outgoing edges) and their coupling E.
 The depths are eliminated with the Schur complement, the 6K x 6K pose system is solved
-densely, and the depths are recovered pixel-wise (docs: dense-ba). An optional depth
-prior term (RoMeO Eq. 1) only adds to C and to the depth gradient, so the structure is
-unchanged.
+densely, and the depths are recovered pixel-wise. An optional depth prior term (RoMeO
+Eq. 1) only adds to C and to the depth gradient, so the structure is unchanged. The
+derivation (state, residuals, Jacobians, gauge, damping): methods/vo/README.md, "The
+bundle adjustment".
 """
 
 from __future__ import annotations

@@ -11,29 +11,35 @@ temporal neighbours, and ``flow_rounds`` rounds of [induced flow -> flow model -
 Memory is bounded by the window: images and depths of keyframes that leave it are
 dropped; only their poses (16 floats each) and the per-frame relative poses remain.
 
-Hooks for depth priors (RoMeO) are the ``DepthSource`` protocol: how a new keyframe's
-inverse depth is initialised, which depth targets the BA is regularised towards, and a
-call after every BA iteration and after every keyframe's optimisation, where a source may
-decide a gate or replace the newest keyframe's depth (MVS) and drop unreliable pixels.
+Hooks for depth priors (RoMeO) are the ``DepthSource`` protocol (:mod:`.depth_source`):
+how a new keyframe's inverse depth is initialised, which depth targets the BA is
+regularised towards, and a call after every BA iteration and after every keyframe's
+optimisation, where a source may decide a gate or replace a keyframe's depth (MVS) and
+drop unreliable pixels. The hooks read the window through :attr:`VOEngine.window`, a
+read-only :class:`WindowView`, and change depths only with :meth:`VOEngine.set_keyframe_depth`.
 The BA runs one Gauss-Newton iteration per call so those hooks see the intermediate state
 (the iterations are stateless, so this equals one call with several iterations).
+
+The engine's own tensors (poses, inverse depths, BA) stay on the CPU in float64; the
+models it calls (flow, depth priors) run on the method's device.
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import cv2
 import numpy as np
 import torch
 
 from romeo_harness.core.camera import Camera
-from romeo_harness.methods.vo.ba import BAConfig, DepthPrior, bundle_adjust
+from romeo_harness.methods.vo.ba import BAConfig, bundle_adjust
+from romeo_harness.methods.vo.depth_source import ConstantDepth, DepthSource
 from romeo_harness.methods.vo.flow import FlowModel, pool_to_grid, to_grey
 from romeo_harness.methods.vo.lie import se3_inverse
 from romeo_harness.methods.vo.projective import pixel_grid, reproject
+from romeo_harness.methods.vo.window import EdgeView, KeyframeView, WindowView, window_pairs
 
 logger = logging.getLogger(__name__)
 
@@ -60,44 +66,6 @@ class EngineConfig:
     flow_converged_px: float = 0.3  # mean residual flow below which later rounds reuse targets
     keep_keyframes: bool = False  # SLAM: archive keyframes leaving the window (memory grows)
     ba: BAConfig = field(default_factory=BAConfig)
-
-
-class DepthSource(Protocol):
-    """How keyframe depths are initialised and regularised (RoMeO plugs in here)."""
-
-    def initial_inv_depth(self, frame_index: int, image: np.ndarray, grid_shape: tuple[int, int],
-                          previous: np.ndarray | None) -> np.ndarray: ...
-
-    def prior(self, keyframe_indices: list[int], confidence: torch.Tensor) -> DepthPrior | None:
-        """Targets and weights for the window's keyframes; ``confidence`` (N, h, w) is each
-        keyframe's mean flow confidence over its outgoing edges (the paper's Sigma)."""
-
-    def after_iteration(self, engine: "VOEngine", iteration: int) -> bool:
-        """Called after BA iteration ``iteration`` (1-based) of the newest keyframe; True
-        when the source changed keyframe depths, so the next round re-measures its edges."""
-
-    def after_keyframe(self, engine: "VOEngine") -> None:
-        """Called once the newest keyframe's optimisation is complete."""
-
-
-class ConstantDepth:
-    """DROID-VO's initialisation: a constant inverse depth, the previous keyframe's median."""
-
-    def __init__(self, init_inv_depth: float) -> None:
-        self.init_inv_depth = init_inv_depth
-
-    def initial_inv_depth(self, frame_index, image, grid_shape, previous):
-        value = self.init_inv_depth if previous is None else float(np.median(previous))
-        return np.full(grid_shape, value, dtype=np.float64)
-
-    def prior(self, keyframe_indices, confidence):
-        return None
-
-    def after_iteration(self, engine, iteration):
-        return False
-
-    def after_keyframe(self, engine):
-        return None
 
 
 @dataclass
@@ -132,11 +100,12 @@ class VOEngine:
         self.grid_shape = (self.height // f, self.width // f)
         self.working_camera = camera.cropped(0, 0, self.width, self.height)
         grid_cam = self.working_camera.resized(*self.grid_shape[::-1])
-        self.intrinsics = torch.tensor([grid_cam.fx, grid_cam.fy, grid_cam.cx, grid_cam.cy], dtype=torch.float64)
-        self.window: list[_Keyframe] = []
-        self.edges: dict[tuple[int, int], _Edge] = {}  # keyed by keyframe frame indices
+        self._grid_intrinsics = (grid_cam.fx, grid_cam.fy, grid_cam.cx, grid_cam.cy)
+        self.intrinsics = torch.tensor(self._grid_intrinsics, dtype=torch.float64)
+        self._window: list[_Keyframe] = []
+        self._edges: dict[tuple[int, int], _Edge] = {}  # keyed by keyframe frame indices
         self.keyframe_poses: dict[int, np.ndarray] = {}  # frame index -> cam_from_world
-        self.archive: list[_Keyframe] = []  # keyframes that left the window (keep_keyframes)
+        self._archive: list[_Keyframe] = []  # keyframes that left the window (keep_keyframes)
         self.frame_refs: list[tuple[int, np.ndarray]] = []  # per frame: (keyframe, cam_from_kf)
         # Non-keyframes seen before the initial graph exists were tracked against constant
         # depth; their images are kept (bounded by the warm-up) to re-track them after it.
@@ -152,6 +121,61 @@ class VOEngine:
     def n_keyframes(self) -> int:
         """Keyframes created so far (also those that left the window)."""
         return self._n_keyframes
+
+    # ------------------------------------------------------------------ views and edits
+
+    @property
+    def window(self) -> WindowView:
+        """The optimisation window now, read-only (a snapshot: ask again after tracking)."""
+        h, w = self.grid_shape
+        edges = {key: EdgeView(e.target.reshape(h, w, 2).numpy(), e.weight[:, 0].reshape(h, w).numpy())
+                 for key, e in self._edges.items()}
+        return WindowView(tuple(_view(kf) for kf in self._window), self.grid_shape,
+                          self._grid_intrinsics, self.working_camera, self.config.edge_radius,
+                          self._n_keyframes, edges)
+
+    def keyframes(self) -> tuple[KeyframeView, ...]:
+        """Every keyframe still held, oldest first: the archive (``keep_keyframes``) and the
+        window, read-only."""
+        return tuple(_view(kf) for kf in sorted(self._archive + self._window,
+                                                 key=lambda kf: kf.frame_index))
+
+    def set_keyframe_depth(self, frame_index: int, depth_m: np.ndarray,
+                           keep: np.ndarray | None = None) -> None:
+        """Replace window keyframe ``frame_index``'s depth: (h, w) metres on the grid, finite
+        and > 0; ``keep`` (h, w) bool marks the pixels flow and BA still use (None: leave
+        the current mask). Later BA iterations start from this depth."""
+        kf = self._find(self._window, frame_index, "in the window")
+        depth = np.asarray(depth_m, dtype=np.float64)
+        if depth.shape != self.grid_shape or not (np.isfinite(depth) & (depth > 0)).all():
+            raise ValueError(f"keyframe {frame_index}: depth must be finite, > 0 and of the grid "
+                             f"shape {self.grid_shape}, got shape {depth.shape}")
+        if keep is not None and np.shape(keep) != self.grid_shape:
+            raise ValueError(f"keyframe {frame_index}: keep must be a {self.grid_shape} mask, "
+                             f"got shape {np.shape(keep)}")
+        kf.inv_depth = torch.as_tensor(1.0 / depth, dtype=torch.float64)
+        if keep is not None:
+            kf.keep = torch.tensor(np.asarray(keep, dtype=bool))  # a copy: the engine owns it
+
+    def set_keyframe_estimates(self, frame_indices: list[int], cam_from_world: torch.Tensor,
+                               inv_depth: torch.Tensor) -> None:
+        """Replace the poses (N, 4, 4) and inverse depths (N, h, w) of held keyframes (the
+        global BA's result); non-keyframes follow through their relative poses."""
+        held = self._archive + self._window
+        for k, frame_index in enumerate(frame_indices):
+            kf = self._find(held, frame_index, "held")
+            kf.cam_from_world = cam_from_world[k]
+            kf.inv_depth = inv_depth[k]
+        for kf in self._archive:
+            self.keyframe_poses[kf.frame_index] = kf.cam_from_world.numpy()
+
+    @staticmethod
+    def _find(keyframes: list[_Keyframe], frame_index: int, where: str) -> _Keyframe:
+        for kf in keyframes:
+            if kf.frame_index == frame_index:
+                return kf
+        raise ValueError(f"frame {frame_index} is not a keyframe {where} "
+                         f"(those are {[kf.frame_index for kf in keyframes]})")
 
     # ------------------------------------------------------------------ frames
 
@@ -171,10 +195,10 @@ class VOEngine:
             self.frame_refs.append((-1, np.eye(4)))
 
     def _track(self, frame_index: int, grey: np.ndarray) -> None:
-        if not self.window:
+        if not self._window:
             self._add_keyframe(frame_index, grey, torch.eye(4, dtype=torch.float64))
             return
-        kf = self.window[-1]
+        kf = self._window[-1]
         pose, mean_flow = self._track_against(kf, frame_index, grey)
         if mean_flow < self.config.keyframe_min_flow_px:
             if self._n_keyframes < self.config.warmup_keyframes:
@@ -215,24 +239,23 @@ class VOEngine:
     # ------------------------------------------------------------------ keyframes
 
     def _add_keyframe(self, frame_index: int, grey: np.ndarray, cam_from_world: torch.Tensor) -> None:
-        previous = self.window[-1].inv_depth.numpy() if self.window else None
+        previous = self._window[-1].inv_depth.numpy() if self._window else None
         rho0 = self.depth.initial_inv_depth(frame_index, grey, self.grid_shape, previous)
         kf = _Keyframe(frame_index, grey, cam_from_world, torch.as_tensor(rho0, dtype=torch.float64))
-        self.window.append(kf)
+        self._window.append(kf)
         self._n_keyframes += 1
         self.frame_refs.append((frame_index, np.eye(4)))
         self._last_pose = cam_from_world
-        if len(self.window) > self.config.window:
-            old = self.window.pop(0)
+        if len(self._window) > self.config.window:
+            old = self._window.pop(0)
             self.keyframe_poses[old.frame_index] = old.cam_from_world.numpy()
             if self.config.keep_keyframes:
-                self.archive.append(old)
-            self.edges = {k: e for k, e in self.edges.items() if old.frame_index not in k}
+                self._archive.append(old)
+            self._edges = {k: e for k, e in self._edges.items() if old.frame_index not in k}
 
     def window_edges(self) -> list[tuple[int, int]]:
         """Index pairs (a, b) into the window, both directions, |a - b| <= edge_radius."""
-        n, r = len(self.window), self.config.edge_radius
-        return [(a, b) for a in range(n) for b in range(n) if a != b and abs(a - b) <= r]
+        return list(window_pairs(len(self._window), self.config.edge_radius))
 
     def _optimise_new_keyframe(self) -> None:
         n_kf = self._n_keyframes
@@ -252,7 +275,7 @@ class VOEngine:
             # A classical flow's answer stops changing once the induced flow is right.
             measure = depth_changed or (measure and residual > self.config.flow_converged_px)
         self.residual_flow_px.append(history)
-        newest = self.window[-1]
+        newest = self._window[-1]
         self._last_pose = newest.cam_from_world
         if n_kf == warm:
             self._retrack_warmup_frames()
@@ -260,7 +283,7 @@ class VOEngine:
 
     def _retrack_warmup_frames(self) -> None:
         """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""
-        by_index = {kf.frame_index: kf for kf in self.window}
+        by_index = {kf.frame_index: kf for kf in self._window}
         for position, frame_index, grey in self._warmup_frames:
             kf_index, cam_from_kf = self.frame_refs[position]
             kf = by_index.get(kf_index)
@@ -270,7 +293,7 @@ class VOEngine:
             pose, _ = self._track_against(kf, frame_index, grey, start=start)
             self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
         self._warmup_frames = []
-        self._last_pose = self.window[-1].cam_from_world
+        self._last_pose = self._window[-1].cam_from_world
 
     def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> tuple[float, bool]:
         """One round: (re)measure edges with the current induced flow, then BA.
@@ -281,42 +304,42 @@ class VOEngine:
         and whether the depth source changed depths during the round.
         """
         pairs = self.window_edges()
-        poses = torch.stack([kf.cam_from_world for kf in self.window])
-        rho = torch.stack([kf.inv_depth for kf in self.window])
-        newest = len(self.window) - 1
+        poses = torch.stack([kf.cam_from_world for kf in self._window])
+        rho = torch.stack([kf.inv_depth for kf in self._window])
+        newest = len(self._window) - 1
         residuals = []
         for a, b in pairs:
-            key = (self.window[a].frame_index, self.window[b].frame_index)
+            key = (self._window[a].frame_index, self._window[b].frame_index)
             fresh = refresh_all or self.config.refresh_old_edges or newest in (a, b)
-            if key not in self.edges or (measure and fresh):
+            if key not in self._edges or (measure and fresh):
                 ii, jj = torch.tensor([a]), torch.tensor([b])
-                self.edges[key] = self.measure_edge(self.window[a].grey, self.window[b].grey, poses, rho, ii, jj, key)
+                self._edges[key] = self.measure_edge(self._window[a].grey, self._window[b].grey, poses, rho, ii, jj, key)
             if newest in (a, b):
-                residuals.append(self._residual_flow(poses, rho, a, b, self.edges[key]))
-        newest_weights = [self.edges[(self.window[a].frame_index, self.window[b].frame_index)].weight
+                residuals.append(self._residual_flow(poses, rho, a, b, self._edges[key]))
+        newest_weights = [self._edges[(self._window[a].frame_index, self._window[b].frame_index)].weight
                           for a, b in pairs if newest in (a, b)]
         self._check_confident(torch.cat(newest_weights), "newest keyframe's edges")
         residual_flow = float(np.mean(residuals)) * self.config.grid_factor
         ii = torch.tensor([a for a, _ in pairs])
         jj = torch.tensor([b for _, b in pairs])
-        keys = [(self.window[a].frame_index, self.window[b].frame_index) for a, b in pairs]
-        target = torch.stack([self.edges[k].target for k in keys])
+        keys = [(self._window[a].frame_index, self._window[b].frame_index) for a, b in pairs]
+        target = torch.stack([self._edges[k].target for k in keys])
         # Gauge: the first pose fixes SE(3) during the initial graph; after it the two
         # oldest keyframes in the window are held, which also fixes the scale (a single
         # fixed pose leaves scale free in every later window, and it drifts).
-        fixed = torch.zeros(len(self.window), dtype=torch.bool)
+        fixed = torch.zeros(len(self._window), dtype=torch.bool)
         fixed[: 1 if self._n_keyframes <= self.config.warmup_keyframes else 2] = True
         depth_changed = False
         for _ in range(self.config.ba_iterations):
-            weight = torch.stack([self.edges[k].weight for k in keys]) * self._keep_mask()[ii]
-            poses = torch.stack([kf.cam_from_world for kf in self.window])
-            rho = torch.stack([kf.inv_depth for kf in self.window])
+            weight = torch.stack([self._edges[k].weight for k in keys]) * self._keep_mask()[ii]
+            poses = torch.stack([kf.cam_from_world for kf in self._window])
+            rho = torch.stack([kf.inv_depth for kf in self._window])
             confidence = self._keyframe_confidence(ii, weight)
-            prior = self.depth.prior([kf.frame_index for kf in self.window], confidence)
+            prior = self.depth.prior([kf.frame_index for kf in self._window], confidence)
             result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, target, weight, fixed,
                                    1, self.config.ba, depth_prior=prior)
             self._check_finite(result.cam_from_world, result.residual_px)
-            for k, kf in enumerate(self.window):
+            for k, kf in enumerate(self._window):
                 kf.cam_from_world = result.cam_from_world[k]
                 kf.inv_depth = result.inv_depth[k]
             self.iterations_on_newest += 1
@@ -327,12 +350,12 @@ class VOEngine:
         """(N, P, 1) float: 0 where a keyframe's pixel was dropped (RoMeO: low MVS confidence)."""
         p = self.grid_shape[0] * self.grid_shape[1]
         masks = [torch.ones(p, dtype=torch.float64) if kf.keep is None else kf.keep.reshape(-1).double()
-                 for kf in self.window]
+                 for kf in self._window]
         return torch.stack(masks)[..., None]
 
     def _keyframe_confidence(self, ii: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
         """(N, h, w): each keyframe's mean flow confidence over its outgoing edges."""
-        n, p = len(self.window), weight.shape[1]
+        n, p = len(self._window), weight.shape[1]
         total = torch.zeros(n, p, dtype=torch.float64).index_add_(0, ii, weight[..., 0])
         count = torch.zeros(n, dtype=torch.float64).index_add_(0, ii, torch.ones(len(ii), dtype=torch.float64))
         return (total / count.clamp_min(1)[:, None]).reshape(n, *self.grid_shape)
@@ -383,7 +406,7 @@ class VOEngine:
     def trajectory(self) -> tuple[np.ndarray, np.ndarray]:
         """(N, 4, 4) world_from_cam for every frame tracked, and the (N,) valid mask."""
         final = dict(self.keyframe_poses)
-        for kf in self.window:
+        for kf in self._window:
             final[kf.frame_index] = kf.cam_from_world.numpy()
         poses, valid = [], []
         last = np.eye(4)
@@ -402,4 +425,9 @@ class VOEngine:
         """Depth maps (metres at the method's scale) of the keyframes still in the window
         (and of all earlier ones when they are archived, ``keep_keyframes``)."""
         return {kf.frame_index: (1.0 / kf.inv_depth).numpy().astype(np.float32)
-                for kf in self.archive + self.window}
+                for kf in self._archive + self._window}
+
+
+def _view(kf: _Keyframe) -> KeyframeView:
+    return KeyframeView(kf.frame_index, kf.grey, kf.cam_from_world.numpy(), kf.inv_depth.numpy(),
+                        None if kf.keep is None else kf.keep.numpy())

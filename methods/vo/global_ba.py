@@ -16,11 +16,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
 from romeo_harness.methods.vo.ba import bundle_adjust
 from romeo_harness.methods.vo.engine import VOEngine
 from romeo_harness.methods.vo.projective import reproject
+from romeo_harness.methods.vo.window import KeyframeView
 
 
 @dataclass(frozen=True)
@@ -34,10 +36,11 @@ class GlobalBAConfig:
     max_proximity_edges_per_keyframe: int = 3
 
 
-def proximity_pairs(engine: VOEngine, keyframes, config: GlobalBAConfig) -> list[tuple[int, int]]:
+def proximity_pairs(engine: VOEngine, keyframes: tuple[KeyframeView, ...],
+                    config: GlobalBAConfig) -> list[tuple[int, int]]:
     """Index pairs (a, b), a < b, beyond the temporal radius that overlap strongly."""
-    poses = torch.stack([kf.cam_from_world for kf in keyframes])
-    rho = torch.stack([kf.inv_depth for kf in keyframes])
+    poses = torch.from_numpy(np.stack([kf.cam_from_world for kf in keyframes]))
+    rho = torch.from_numpy(np.stack([kf.inv_depth for kf in keyframes]))
     h, w = engine.grid_shape
     candidates = []
     for a in range(len(keyframes)):
@@ -64,8 +67,9 @@ def proximity_pairs(engine: VOEngine, keyframes, config: GlobalBAConfig) -> list
 
 
 def global_bundle_adjust(engine: VOEngine, config: GlobalBAConfig) -> dict[str, int]:
-    """Refine all keyframes of ``engine`` in place; returns edge counts for diagnostics."""
-    keyframes = sorted(engine.archive + engine.window, key=lambda kf: kf.frame_index)
+    """Refine all keyframes of ``engine`` (through ``set_keyframe_estimates``); returns
+    edge counts for diagnostics."""
+    keyframes = engine.keyframes()
     if len(keyframes) < 3 or engine.lost_at is not None:
         return {"keyframes": len(keyframes), "temporal_edges": 0, "proximity_edges": 0}
     r = config.temporal_radius
@@ -77,24 +81,24 @@ def global_bundle_adjust(engine: VOEngine, config: GlobalBAConfig) -> dict[str, 
     jj = torch.tensor([b for _, b in pairs])
     fixed = torch.zeros(len(keyframes), dtype=torch.bool)
     fixed[:2] = True
+    poses = torch.from_numpy(np.stack([kf.cam_from_world for kf in keyframes]))
+    rho = torch.from_numpy(np.stack([kf.inv_depth for kf in keyframes]))
+    keep = torch.stack([torch.ones(rho[0].numel(), dtype=torch.float64) if kf.keep is None
+                        else torch.from_numpy(kf.keep.reshape(-1).astype(np.float64))
+                        for kf in keyframes])[..., None]
+    refined = False
     for _ in range(config.rounds):
-        poses = torch.stack([kf.cam_from_world for kf in keyframes])
-        rho = torch.stack([kf.inv_depth for kf in keyframes])
         edges = [engine.measure_edge(keyframes[a].grey, keyframes[b].grey, poses, rho,
-                                 torch.tensor([a]), torch.tensor([b]),
-                                 (keyframes[a].frame_index, keyframes[b].frame_index))
+                                     torch.tensor([a]), torch.tensor([b]),
+                                     (keyframes[a].frame_index, keyframes[b].frame_index))
                  for a, b in pairs]
-        keep = torch.stack([torch.ones(rho[0].numel(), dtype=torch.float64) if kf.keep is None
-                            else kf.keep.reshape(-1).double() for kf in keyframes])[..., None]
         target = torch.stack([e.target for e in edges])
         weight = torch.stack([e.weight for e in edges]) * keep[ii]
         result = bundle_adjust(poses, rho, engine.intrinsics, ii, jj, target, weight, fixed,
                                config.iterations, engine.config.ba)
         if not torch.isfinite(result.cam_from_world).all():
-            break  # keep the front end's answer rather than a diverged one
-        for k, kf in enumerate(keyframes):
-            kf.cam_from_world = result.cam_from_world[k]
-            kf.inv_depth = result.inv_depth[k]
-    for kf in engine.archive:
-        engine.keyframe_poses[kf.frame_index] = kf.cam_from_world.numpy()
+            break  # keep the last finite answer rather than a diverged one
+        poses, rho, refined = result.cam_from_world, result.inv_depth, True
+    if refined:
+        engine.set_keyframe_estimates([kf.frame_index for kf in keyframes], poses, rho)
     return {"keyframes": len(keyframes), "temporal_edges": len(temporal), "proximity_edges": len(close)}

@@ -41,7 +41,6 @@ logger = logging.getLogger(__name__)
 class LearnedFlowConfig:
     weights: str | None = None  # droid.pth or a NAT checkpoint; None = random (NOT DROID's)
     iterations: int = 1  # GRU steps per predict call (DROID: one per BA round)
-    device: str = "cpu"  # "cpu" or "cuda:0"
     seed: int = 0  # initialisation of random weights
     frame_cache: int = 16  # frames whose encoder outputs are kept
     edge_cache: int = 64  # edges whose GRU state and last target are kept
@@ -95,9 +94,9 @@ class LearnedFlow(FlowModel):
 
     name = "learned"
 
-    def __init__(self, config: LearnedFlowConfig = LearnedFlowConfig()) -> None:
+    def __init__(self, config: LearnedFlowConfig = LearnedFlowConfig(), device: str = "cpu") -> None:
         self.config = config
-        self.device = torch.device(config.device)
+        self.device = torch.device(device)  # the method's (--device): network and tensors live there
         self.net: DroidNet = build_random(config.seed)
         if config.weights is not None:
             load_weights(self.net, config.weights)
@@ -120,7 +119,7 @@ class LearnedFlow(FlowModel):
         if cached is not None and cached.fingerprint == fingerprint:
             self._frames.move_to_end(index)
             return cached.features
-        image = torch.from_numpy(np.ascontiguousarray(grey, dtype=np.float32)).to(self.device)
+        image = torch.tensor(grey, dtype=torch.float32, device=self.device)  # a copy: grey may be read-only
         features = self.net.encode(grey_to_rgb(image[None]))
         self._frames[index] = _CachedFrame(fingerprint, features)
         self._frames.move_to_end(index)
@@ -153,7 +152,7 @@ class LearnedFlow(FlowModel):
             features_i = self._features(edge[0], image_i[: h * f, : w * f])
             features_j = self._features(edge[1], image_j[: h * f, : w * f])
             induced_grid = pool_coordinates(induced_px.astype(np.float64), f)
-            induced = torch.from_numpy(induced_grid.astype(np.float32))[None].to(self.device)
+            induced = torch.tensor(induced_grid.astype(np.float32), device=self.device)[None]
             state = self._edge_state(edge, features_i, induced)
             corr = CorrPyramid(features_i.fmap, features_j.fmap).lookup(induced)
             grid = _pixel_grid(h, w, self.device)

@@ -3,7 +3,7 @@
 Written here because none of the pinned dependencies provides batched SE(3) maps in
 torch (pypose, kornia and roma would each add a dependency, and a torch-version
 constraint, for about forty lines). Tangent vectors are ordered (translation v,
-rotation w), the ordering of the bundle-adjustment notes (docs: dense-ba).
+rotation w), the ordering of the bundle-adjustment notes (methods/vo/README.md).
 """
 
 from __future__ import annotations

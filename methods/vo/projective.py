@@ -1,4 +1,4 @@
-"""Inverse-depth reprojection between keyframes and its Jacobians (docs: dense-ba).
+"""Inverse-depth reprojection between keyframes and its Jacobians (methods/vo/README.md).
 
 Poses are ``cam_from_world`` (N, 4, 4); ``G_ij = G_j G_i^-1`` maps camera i to camera j.
 A pixel p = (u, v) of keyframe i with inverse depth rho becomes the homogeneous point

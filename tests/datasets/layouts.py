@@ -6,7 +6,9 @@ Images are small and the generated calibration matches their size.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -144,11 +146,22 @@ def make_cambridge(root: Path, scene: str = "ShopFacade", n: int = 4) -> Path:
     return root
 
 
-BUILDERS = {
-    "tum_rgbd": (lambda root: make_tum_like(root, "rgbd_dataset_freiburg3_tiny"), "rgbd_dataset_freiburg3_tiny"),
-    "eth3d": (lambda root: make_tum_like(root, "cables_1"), "cables_1"),
-    "euroc": (make_euroc, "V1_01_easy"),
-    "kitti": (make_kitti, "00"),
-    "four_seasons": (make_four_seasons, "recording_2020-01-01_00-00-00"),
-    "cambridge": (make_cambridge, "ShopFacade/seq1"),
+class TinyLayout(NamedTuple):
+    """How to write one dataset's tiny layout, and what it holds."""
+
+    build: Callable[[Path], Path]  # a folder -> the dataset root written in it
+    sequence: str  # the sequence it writes
+    has_depth: bool  # whether the adapter finds GT depth in it
+
+
+# Keyed by dataset registry key. The contract tests run over the registry and use the
+# layout of each dataset that has one here (tests/datasets/test_contract.py).
+LAYOUTS = {
+    "tum_rgbd": TinyLayout(lambda root: make_tum_like(root, "rgbd_dataset_freiburg3_tiny"),
+                           "rgbd_dataset_freiburg3_tiny", True),
+    "eth3d": TinyLayout(lambda root: make_tum_like(root, "cables_1"), "cables_1", True),
+    "euroc": TinyLayout(make_euroc, "V1_01_easy", False),
+    "kitti": TinyLayout(make_kitti, "00", False),
+    "four_seasons": TinyLayout(make_four_seasons, "recording_2020-01-01_00-00-00", False),
+    "cambridge": TinyLayout(make_cambridge, "ShopFacade/seq1", False),
 }

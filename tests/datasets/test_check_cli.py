@@ -51,5 +51,30 @@ def test_empty_root_and_bad_option(tmp_path, capsys):
     assert main(["datasets", "check", "--dataset", "tum_rgbd", "--root", str(tmp_path)]) == 2
     assert "no tum_rgbd sequence folders found" in capsys.readouterr().out
     assert main(["datasets", "check", "--dataset", "kitti", "--root", str(tmp_path),
-                 "--set", "camra=image_3"]) == 2
+                 "--dataset-set", "camra=image_3"]) == 2
     assert "did you mean 'camera'" in capsys.readouterr().err
+
+
+def test_dataset_options_are_spelled_as_in_run(tmp_path, capsys):
+    """--dataset-set, as `run` spells it; the old --set still works, with a warning."""
+    make_kitti(tmp_path, "00")
+    args = ["datasets", "check", "--dataset", "kitti", "--root", str(tmp_path)]
+    assert main([*args, "--dataset-set", "camera=image_3"]) == 2
+    assert "sequences/00 has image_2 only; set camera: image_2" in capsys.readouterr().out
+    assert main([*args, "--set", "camera=image_3", "--set", "camera=image_2"]) == 0
+    captured = capsys.readouterr()
+    assert "00: ok" in captured.out  # the later value wins, as with --dataset-set
+    assert "warning: --set is deprecated here; use --dataset-set" in captured.err
+
+
+def test_grey_only_kitti_download_says_which_camera_to_set(real_sequences, capsys):
+    """The real KITTI 00 sample has image_0 only; the default camera is image_2."""
+    root = need(real_sequences / "kitti_odometry")
+    args = ["datasets", "check", "--dataset", "kitti", "--root", str(root), "--sequence", "00"]
+    assert main(args) == 2
+    out = capsys.readouterr().out.splitlines()
+    assert ("00: image_2: not found; sequences/00 has image_0 only; set camera: image_0 "
+            "(--dataset-set camera=image_0)") in out
+    assert not any("missing" in line for line in out)
+    assert main([*args, "--dataset-set", "camera=image_0"]) == 0
+    assert "00: ok" in capsys.readouterr().out

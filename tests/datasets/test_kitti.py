@@ -89,3 +89,27 @@ def test_calib_requires_all_projections(tmp_path):
     path.write_text("\n".join(kitti_calib_text().splitlines()[:2]) + "\n")
     with pytest.raises(DatasetError, match="calib.txt: missing P2, P3"):
         read_calib(path)
+
+
+def test_grey_only_download_names_the_cameras_present(real_sequences):
+    """KITTI 00 frames 0-149 as downloaded in data_odometry_gray: image_0 only."""
+    root = need(real_sequences / "kitti_odometry")
+    with pytest.raises(DatasetError, match=r"image_2: not found; sequences/00 has image_0 only; "
+                                           r"set camera: image_0"):
+        KittiOdometry(root).load("00")
+    seq = KittiOdometry(root, camera="image_0").load("00")
+    assert len(seq) == 150 and (seq.camera.width, seq.camera.height) == (1241, 376)
+    frame = seq.load_frame(149).image
+    assert frame.shape == (376, 1241, 3) and (frame[..., 0] == frame[..., 2]).all()  # grey
+    poses = read_kitti(root / "dataset" / "poses" / "00.txt",
+                       times=root / "dataset" / "sequences" / "00" / "times.txt")
+    np.testing.assert_array_equal(seq.gt.world_from_cam, poses.world_from_cam)  # P0: cam0 itself
+
+
+def test_camera_hint_lists_every_camera_folder(tmp_path):
+    make_kitti(tmp_path, "00")
+    seq_dir = tmp_path / "dataset" / "sequences" / "00"
+    (seq_dir / "image_3").mkdir()
+    with pytest.raises(DatasetError, match="sequences/00 has image_2, image_3; set camera: to one "
+                                           "of them"):
+        KittiOdometry(tmp_path, camera="image_0").load("00")

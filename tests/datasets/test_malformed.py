@@ -6,13 +6,13 @@ import pytest
 
 from romeo_harness.core.errors import DatasetError
 from romeo_harness.run.plugins import DATASETS
-from tests.datasets.layouts import BUILDERS
+from tests.datasets.layouts import LAYOUTS
 
 
 def broken(tmp_path, key, relpath, text=None):
     """Build the tiny layout of ``key``, then delete (text None) or overwrite one file."""
-    build, name = BUILDERS[key]
-    root = build(tmp_path)
+    layout = LAYOUTS[key]
+    root, name = layout.build(tmp_path), layout.sequence
     path = next(root.rglob(relpath)) if "*" in relpath else root / relpath
     if text is None:
         path.unlink()
@@ -67,12 +67,11 @@ def test_malformed_file_is_named(tmp_path, key, relpath, text, message):
     assert any(message.split(":")[0].replace("\\", "") in p for p in adapter.check(name))
 
 
-@pytest.mark.parametrize("key", sorted(BUILDERS))
+@pytest.mark.parametrize("key", sorted(LAYOUTS))
 def test_corrupt_image_is_named_when_read(tmp_path, key):
-    build, name = BUILDERS[key]
-    root = build(tmp_path)
-    adapter = DATASETS.get(key)(root)
-    seq = adapter.load(name)
+    layout = LAYOUTS[key]
+    adapter = DATASETS.get(key)(layout.build(tmp_path))
+    seq = adapter.load(layout.sequence)
     seq.frame_paths[1].write_bytes(b"\x89PNG\r\n\x1a\n truncated")
     with pytest.raises(DatasetError, match=f"{seq.frame_paths[1].name}: cannot read image"):
         seq.load_frame(1)

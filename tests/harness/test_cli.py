@@ -92,3 +92,22 @@ def test_real_process_exit_status_and_no_traceback():
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "nan_value.txt:2" in proc.stderr
+
+
+def test_evaluate_imports_numpy_but_not_scipy_or_the_rest_of_the_project():
+    """A fresh `evaluate` process pays for numpy only: scipy.spatial alone costs about half a
+    second, the run and report layers far more."""
+    script = (
+        "import sys\n"
+        "from romeo_harness.cli import main\n"
+        f"main(['evaluate', '--ref', {str(BAD_INPUT / 'no_overlap_ref.txt')!r}, "
+        f"'--est', {str(BAD_INPUT / 'no_overlap_ref.txt')!r}, '--json'])\n"
+        "heavy = ('scipy', 'pandas', 'torch', 'matplotlib', 'yaml', 'romeo_harness.run',\n"
+        "         'romeo_harness.report', 'romeo_harness.datasets', 'romeo_harness.methods')\n"
+        "print([m for m in sys.modules if m.split('.')[0] in heavy or m.startswith(heavy)])\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=REPO)
+    assert proc.returncode == 0, proc.stderr
+    record, loaded = proc.stdout.strip().splitlines()
+    assert json.loads(record)["n_matched"] == 3
+    assert loaded == "[]"

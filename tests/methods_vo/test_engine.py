@@ -1,9 +1,12 @@
-"""Engine behaviour: one pose per frame whatever happens, bounded memory, honest status."""
+"""Engine behaviour: one pose per frame whatever happens, bounded memory, honest status,
+and a window that code outside the engine reads but changes only through the engine."""
 
+import cv2
 import numpy as np
+import pytest
 
 from romeo_harness.core.camera import Camera
-from romeo_harness.methods.vo.engine import EngineConfig, VOEngine
+from romeo_harness.methods.vo import ConstantDepth, EngineConfig, VOEngine
 from romeo_harness.methods.vo.flow import DisFlow
 
 
@@ -30,7 +33,92 @@ def test_window_bounds_memory():
     for k in range(40):
         image = base[:, 4 * k: 4 * k + 64]
         engine.track(k, np.stack([image] * 3, -1))
-    assert len(engine.window) <= config.window
-    frames_in_edges = {f for key in engine.edges for f in key}
-    assert frames_in_edges <= {kf.frame_index for kf in engine.window}
+    window = engine.window
+    assert len(window) <= config.window
+    frames_in_edges = {f for key in window.edges for f in key}
+    assert frames_in_edges <= set(window.frame_indices)
     assert engine.trajectory()[0].shape == (40, 4, 4)
+
+
+def _sliding_frames(n: int, seed: int = 1) -> list[np.ndarray]:
+    """A smooth texture sliding 3 px per frame (DIS tracks it without losing)."""
+    texture = cv2.GaussianBlur(np.random.default_rng(seed).random((48, 400)).astype(np.float32),
+                               (0, 0), 1.5)
+    grey = ((texture - texture.min()) / (texture.max() - texture.min()) * 255).astype(np.uint8)
+    return [np.stack([grey[:, 3 * k: 3 * k + 64]] * 3, -1) for k in range(n)]
+
+
+def _small_engine(depth=None) -> VOEngine:
+    cam = Camera.from_params(64, 48, 50.0, 50.0, 31.5, 23.5)
+    config = EngineConfig(window=4, warmup_keyframes=2, keyframe_min_flow_px=0.5, flow_rounds=1)
+    return VOEngine(cam, DisFlow(), config, depth=depth)
+
+
+def test_the_window_view_is_read_only():
+    engine = _small_engine()
+    for k, image in enumerate(_sliding_frames(8)):
+        engine.track(k, image)
+    window = engine.window
+    newest = window[-1]
+    assert newest.frame_index == window.frame_indices[-1] and len(window.edges) > 0
+    for array in (newest.grey, newest.cam_from_world, newest.inv_depth):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0, 0] = 0.0
+    edge = next(iter(window.edges.values()))
+    assert edge.target.shape == (*window.grid_shape, 2) and edge.confidence.shape == window.grid_shape
+    with pytest.raises(ValueError, match="read-only"):
+        edge.confidence[0, 0] = 1.0
+    with pytest.raises(TypeError):
+        window.edges[(0, 1)] = edge
+    assert window.pairs() == tuple(engine.window_edges())
+
+
+class _DepthSetter(ConstantDepth):
+    """After BA iteration 1 of every keyframe: a constant depth and half the pixels dropped,
+    set through the engine's call, as RoMeO's MVS does."""
+
+    def __init__(self) -> None:
+        super().__init__(1.0)
+        self.applied: list[bool] = []  # per call: the engine's window showed the new depth
+
+    def after_iteration(self, engine, iteration):
+        if iteration != 1:
+            return False
+        window = engine.window
+        h, w = window.grid_shape
+        keep = np.zeros((h, w), bool)
+        keep[:, : w // 2] = True
+        engine.set_keyframe_depth(window[-1].frame_index, np.full((h, w), 4.0), keep)
+        self.applied.append(bool(np.all(engine.window[-1].inv_depth == 0.25)))
+        return True
+
+
+def test_a_depth_source_changes_depths_only_through_the_engine_call():
+    source = _DepthSetter()
+    engine = _small_engine(source)
+    for k, image in enumerate(_sliding_frames(12)):
+        engine.track(k, image)
+    assert engine.lost_at is None and len(source.applied) == engine.n_keyframes - 1
+    assert all(source.applied)
+    for keyframe in engine.window:  # every optimised keyframe keeps the mask it was given
+        assert keyframe.keep is not None
+        assert keyframe.keep[:, :4].all() and not keyframe.keep[:, 4:].any()
+
+
+def test_set_keyframe_depth_refuses_what_it_cannot_use():
+    engine = _small_engine()
+    for k, image in enumerate(_sliding_frames(4)):
+        engine.track(k, image)
+    window = engine.window
+    frame, shape = window[-1].frame_index, window.grid_shape
+    with pytest.raises(ValueError, match="not a keyframe in the window"):
+        engine.set_keyframe_depth(999, np.ones(shape))
+    with pytest.raises(ValueError, match=f"keyframe {frame}: depth must be finite, > 0"):
+        engine.set_keyframe_depth(frame, np.zeros(shape))
+    with pytest.raises(ValueError, match="grid shape"):
+        engine.set_keyframe_depth(frame, np.ones((2, 2)))
+    with pytest.raises(ValueError, match="keep must be"):
+        engine.set_keyframe_depth(frame, np.ones(shape), keep=np.ones((2, 2), bool))
+    engine.set_keyframe_depth(frame, np.full(shape, 2.0))
+    np.testing.assert_array_equal(engine.window[-1].inv_depth, np.full(shape, 0.5))
+    assert window[-1].inv_depth[0, 0] != 0.5  # an earlier view is a snapshot

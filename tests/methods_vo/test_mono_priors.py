@@ -424,3 +424,17 @@ def test_dpt_non_finite_output_is_an_error(tiny_dpt, tmp_path):
         MonoDepthConfig(model="dpt_hybrid", weights=str(tmp_path / "broken")), "indoor")
     with pytest.raises(MethodError, match="non-finite depth"):
         model.predict(_image(), 0)
+
+
+def test_learned_mono_priors_are_built_on_the_given_device(tiny_dpt, transformers, tmp_path):
+    """``--device`` reaches the transformers models (``meta``: parameters without storage)."""
+    folder = _tiny_depth_anything(transformers, "metric", tmp_path / "da")
+    models = [
+        make_mono_depth(MonoDepthConfig(model="dpt_hybrid", weights=str(tiny_dpt)), "indoor",
+                        device="meta"),
+        make_mono_depth(MonoDepthConfig(model="depth_anything_v2", weights=str(folder)), "indoor",
+                        device="meta"),
+    ]
+    for model in models:
+        assert model.device == "meta"
+        assert {p.device.type for p in model.model.parameters()} == {"meta"}

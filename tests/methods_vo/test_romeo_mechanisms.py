@@ -3,6 +3,8 @@ trigger (Eq. 3), the prior term's wiring (Eq. 1) and metric initialisation."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import cv2
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ from romeo_harness.core.camera import Camera
 from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
 from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth, pool_inverse_depth
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
-from romeo_harness.methods.vo.engine import EngineConfig, VOEngine, _Keyframe
+from romeo_harness.methods.vo import EngineConfig, KeyframeView, VOEngine, WindowView
 from romeo_harness.methods.vo.flow import DisFlow
 
 H, W, FX = 96, 128, 100.0
@@ -27,40 +29,42 @@ def _pose(x: float) -> torch.Tensor:
     return pose
 
 
-def _plane_window(noise: float = 0.02) -> VOEngine:
+def _plane_window(noise: float = 0.02) -> WindowView:
     """Three keyframes looking at a textured fronto-parallel plane at DEPTH_M, each
-    STEP_M to the right of the last: image k samples the texture shifted by k * fx * t / d."""
+    STEP_M to the right of the last: image k samples the texture shifted by k * fx * t / d.
+    The engine supplies the grid; the window is the read-only view the gate reads."""
     rng = np.random.default_rng(0)
     margin = 64
     texture = cv2.GaussianBlur(rng.random((H, W + 2 * margin)).astype(np.float32), (0, 0), 1.5)
     texture = (texture - texture.min()) / (texture.max() - texture.min())
     u, v = np.meshgrid(np.arange(W, dtype=np.float32), np.arange(H, dtype=np.float32))
     camera = Camera.from_params(W, H, FX, FX, (W - 1) / 2, (H - 1) / 2)
-    engine = VOEngine(camera, DisFlow(), EngineConfig())
-    inv_depth = torch.full(engine.grid_shape, 1.0 / DEPTH_M, dtype=torch.float64)
+    empty = VOEngine(camera, DisFlow(), EngineConfig()).window
+    inv_depth = np.full(empty.grid_shape, 1.0 / DEPTH_M)
+    keyframes = []
     for k in range(3):
         shift = k * FX * STEP_M / DEPTH_M
         image = cv2.remap(texture, u + margin + shift, v, cv2.INTER_LINEAR)
         image = np.clip(image + rng.normal(0, noise, image.shape), 0, 1).astype(np.float32)
-        engine.window.append(_Keyframe(k, image, _pose(k * STEP_M), inv_depth.clone()))
-    return engine
+        keyframes.append(KeyframeView(k, image, _pose(k * STEP_M).numpy(), inv_depth))
+    return dataclasses.replace(empty, keyframes=tuple(keyframes), n_keyframes=3)
 
 
 def test_photometric_error_is_small_for_the_true_depth_and_grows_with_scale_error():
-    engine = _plane_window()
-    true_error = photometric_error(engine, 2)
-    scaled = engine.window[2].inv_depth / 1.5  # depth 1.5x too far
-    assert photometric_error(engine, 2, scaled) > 3 * true_error
+    window = _plane_window()
+    true_error = photometric_error(window, 2)
+    scaled = window[2].inv_depth / 1.5  # depth 1.5x too far
+    assert photometric_error(window, 2, scaled) > 3 * true_error
 
 
 @pytest.mark.parametrize("scale,expected", [(1.5, False), (1 / 1.5, False), (1.01, True), (1.0, True)])
 def test_gate_turns_regularisation_off_for_a_1_5x_scale_error_and_on_for_a_good_prior(scale, expected):
-    engine = _plane_window()
+    window = _plane_window()
     gate = AdaptiveGate(alpha=1.5)
-    gate.set_initial(photometric_error(engine, 2))  # eta_init: the BA depth (here the truth)
+    gate.set_initial(photometric_error(window, 2))  # eta_init: the BA depth (here the truth)
     rng = np.random.default_rng(3)
-    prior_depth = DEPTH_M * scale * np.exp(rng.normal(0, 0.01, engine.grid_shape))
-    eta_prime = photometric_error(engine, 2, torch.as_tensor(1.0 / prior_depth))
+    prior_depth = DEPTH_M * scale * np.exp(rng.normal(0, 0.01, window.grid_shape))
+    eta_prime = photometric_error(window, 2, torch.as_tensor(1.0 / prior_depth))
     assert gate.decide(eta_prime) is expected
 
 

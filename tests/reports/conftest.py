@@ -19,8 +19,8 @@ from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import Estimate, RunStatus
 from romeo_harness.run.job import single_job
 from romeo_harness.run.plugins import DATASETS
+from romeo_harness.run.record import RunKey, RunRecord, write_record
 from romeo_harness.run.runner import execute_job
-from romeo_harness.run.store import RunKey, write_record
 
 DATASET = "tum_rgbd"
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
@@ -72,8 +72,7 @@ def gt_depth_record(tmp_path: Path, tum_root: Path, tum_sequence: Sequence) -> P
     key = RunKey("gt_depth", DATASET, SEQUENCE, 0)
     config = {"method": "gt_depth", "conf": {"engine": {"grid_factor": 1, "ba_iterations": 2}},
               "dataset": DATASET, "dataset_options": {}, "device": "cpu"}
-    run = {"key": {"tag": key.tag, "dataset": key.dataset, "sequence": key.sequence, "trial": 0},
-           "method": "gt_depth", "config_hash": "0" * 16, "config": config,
-           "status": RunStatus().to_dict(), "n_frames": len(seq)}
-    return write_record(tmp_path / "store" / key.relpath(), run=run, metrics={}, timing={},
-                        provenance={"dataset_root": str(tum_root)}, estimate=estimate)
+    record = RunRecord(tmp_path / "store" / key.relpath(), key, "0" * 16, RunStatus(),
+                       method="gt_depth", config=config, n_frames=len(seq),
+                       provenance={"dataset_root": str(tum_root)})
+    return write_record(record, estimate)

@@ -29,8 +29,8 @@ def test_local_timeouts_and_crashes_become_records(tmp_path: Path) -> None:
     # The polite limit stops the method inside its worker: frames before the hang are timed.
     soft_timing = json.loads((tmp_path / "soft" / "timing.json").read_text())
     assert soft_timing["n_frames_timed"] == 3
-    assert "worker killed" in read_run(tmp_path / "hard")["status"]["message"]
-    assert "worker process died" in read_run(tmp_path / "crash")["status"]["message"]
+    assert "worker killed" in read_run(tmp_path / "hard").status.message
+    assert "worker process died" in read_run(tmp_path / "crash").status.message
 
 
 def test_ray_executor_runs_a_small_job_set(tmp_path: Path) -> None:
@@ -41,7 +41,7 @@ def test_ray_executor_runs_a_small_job_set(tmp_path: Path) -> None:
     results = RayExecutor(num_cpus=2, progress=False).run(jobs)
     assert [r.state for r in results] == ["ok", "ok", "failed"]
     assert results[0].metrics["ate_rmse_m"] != results[1].metrics["ate_rmse_m"]  # trial seeds differ
-    assert read_run(tmp_path / "r1")["key"]["trial"] == 1
+    assert read_run(tmp_path / "r1").key.trial == 1
     # The same jobs on the local process pool give identical metrics (timings aside).
     local_jobs = [job_for(tmp_path / f"local{k}", "gt_noisy", trial=k) for k in range(2)]
     local = LocalExecutor(jobs=2, progress=False).run(local_jobs)

@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _finished(store: ResultsStore) -> dict[Path, tuple[int, str]]:
     """Complete records -> (marker mtime, start time written by the run)."""
-    return {p: ((p / "run.json").stat().st_mtime_ns, read_run(p)["started"]) for p in store.completed()}
+    return {p: ((p / "run.json").stat().st_mtime_ns, read_run(p).started) for p in store.completed()}
 
 
 def test_sigkill_then_rerun_recomputes_only_unfinished_jobs(write_experiment, tmp_path: Path) -> None:

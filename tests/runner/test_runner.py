@@ -11,7 +11,7 @@ import pytest
 from romeo_harness.methods.base import Estimate
 from romeo_harness.methods.constant_velocity import ConstantVelocity
 from romeo_harness.run.runner import execute_job
-from romeo_harness.run.store import ConfigMismatch, read_run
+from romeo_harness.run.store import ConfigMismatch, RunKey, read_run
 from tests.helpers_sequences import job_for
 from tests.runner.fault_methods import SCRIPTED
 
@@ -29,8 +29,9 @@ def test_record_contents(tmp_path: Path) -> None:
     record = Path(result.record_dir)
     assert (result.outcome, result.state) == ("ran", "ok")
     run = read_run(record)
-    assert run["key"] == {"tag": "gt_noisy", "dataset": "memory", "sequence": "tiny", "trial": 0}
-    assert run["config"]["conf"]["pose_sigma_m"] == 0.002  # the resolved config, defaults filled
+    assert run.key == RunKey("gt_noisy", "memory", "tiny", 0) and run.method == "gt_noisy"
+    assert run.config["conf"]["pose_sigma_m"] == 0.002  # the resolved config, defaults filled
+    assert run.uses_ground_truth_poses and run.oracle == ("gt_poses",)  # gt_noisy declares it
     timing = json.loads((record / "timing.json").read_text())
     assert len(timing["per_frame_s"]) == 20 and timing["fps"] > 0 and timing["peak_rss_mb"] > 0
     prov = json.loads((record / "provenance.json").read_text())
@@ -51,7 +52,7 @@ def test_finished_runs_are_skipped_and_other_configs_refused(tmp_path: Path) -> 
     with pytest.raises(ConfigMismatch, match="conf.pose_sigma_m: 0.002 \\(stored\\) vs 0.01"):
         execute_job(other)
     assert execute_job(replace(other, overwrite=True)).outcome == "ran"
-    assert read_run(tmp_path / "r")["config"]["conf"]["pose_sigma_m"] == 0.01
+    assert read_run(tmp_path / "r").config["conf"]["pose_sigma_m"] == 0.01
 
 
 def test_metrics_are_recomputed_without_rerunning(tmp_path: Path) -> None:
@@ -95,4 +96,4 @@ def test_contract_violations_fail_the_run(tmp_path: Path) -> None:
     result = execute_job(job_for(tmp_path / "r", "tests.runner.test_runner:DropsAFrame"))
     assert result.state == "failed" and "returned 19 poses for 20 frames" in result.message
     assert not (tmp_path / "r" / "trajectory.txt").exists()
-    assert read_run(tmp_path / "r")["status"]["state"] == "failed"
+    assert read_run(tmp_path / "r").status.state == "failed"

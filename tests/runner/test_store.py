@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from romeo_harness.methods.base import RunStatus
+from romeo_harness.run.record import RunRecord, write_record
 from romeo_harness.run.store import (
     MARKER,
     ConfigMismatch,
@@ -19,15 +21,12 @@ from romeo_harness.run.store import (
     format_summary,
     read_run,
     summarize,
-    write_record,
 )
 
 
 def _write(record: Path, chash: str = "h1", state: str = "ok") -> None:
-    write_record(record, run={"key": {"tag": "m", "dataset": "d", "sequence": "s", "trial": 0},
-                              "config_hash": chash, "config": {"conf": {"sigma": 1}},
-                              "status": {"state": state, "lost_at_frame": None, "message": ""}},
-                 metrics={"ate_rmse_m": 0.5}, timing={}, provenance={}, estimate=None)
+    write_record(RunRecord(record, RunKey("m", "d", "s", 0), chash, RunStatus(state),
+                           config={"conf": {"sigma": 1}}, metrics={"ate_rmse_m": 0.5}))
 
 
 def test_layout_and_marker(tmp_path: Path) -> None:
@@ -38,7 +37,7 @@ def test_layout_and_marker(tmp_path: Path) -> None:
     atomic_write_json(record / "metrics.json", {"x": 1})
     assert read_run(record) is None  # no marker yet: an unfinished record
     _write(record)
-    assert read_run(record)["config_hash"] == "h1"
+    assert read_run(record).config_hash == "h1"
     expected = [MARKER, "metrics.json", "provenance.json", "timing.json"]
     assert sorted(p.name for p in record.iterdir()) == sorted(expected)
     assert list(store.completed()) == [record]

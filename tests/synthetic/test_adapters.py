@@ -15,14 +15,28 @@ import pytest
 from PIL import Image
 
 from romeo_harness.core.geometry import invert_se3
+from romeo_harness.datasets.synthetic.layouts import WRITERS
 from romeo_harness.datasets.synthetic.layouts.base import us_stamp_text
 from romeo_harness.datasets.synthetic.layouts.kitti import cam2_from_cam0
-from romeo_harness.datasets.synthetic.suite import DATASET_KEYS, plan_videos
+from romeo_harness.datasets.synthetic.suite import plan_suite, plan_videos, suite_datasets
 from romeo_harness.run.plugins import DATASETS
 
+# The registered datasets the tiny suite writes: the registry names them, the suite's
+# config picks which get a synthetic layout.
+TINY = suite_datasets(plan_suite("tiny"))
+KEYS = [key for key in DATASETS.names() if key in TINY]
 EXPECTED_SEQUENCES = {"cambridge": 2}
 POSE_ATOL = 1e-9  # on every entry of the 4x4 world_from_cam
 IMAGE_CHECKS = (0, 1, -1)  # frames whose pixels are compared
+
+
+def test_every_suite_dataset_and_layout_is_a_registered_dataset():
+    """A suite folder is read back by the registry's adapter of its name, so the suite may
+    only name registered datasets; each layout writer is keyed like the adapter it feeds."""
+    registered = set(DATASETS.names())
+    for variant in ("tiny", "bench"):
+        assert set(suite_datasets(plan_suite(variant))) <= registered, variant
+    assert KEYS and set(WRITERS) <= registered
 
 
 def _adapter(key: str, root):
@@ -57,7 +71,7 @@ def _adapter_world_from_cam(key: str, world_from_cam: np.ndarray) -> np.ndarray:
     return world_from_cam
 
 
-@pytest.mark.parametrize("key", DATASET_KEYS)
+@pytest.mark.parametrize("key", KEYS)
 def test_adapter_reads_the_synthetic_layout(key, tiny_suite, tiny_specs):
     spec = tiny_specs[key]
     root = tiny_suite / key
@@ -101,7 +115,7 @@ def test_adapter_reads_the_synthetic_layout(key, tiny_suite, tiny_specs):
 DEPTH_QUANTUM_M = {"tum_rgbd": 1 / 5000, "eth3d": 1 / 5000}  # others: sidecar, metres * 256
 
 
-@pytest.mark.parametrize("key", DATASET_KEYS)
+@pytest.mark.parametrize("key", KEYS)
 def test_every_layout_carries_gt_depth(key, tiny_suite, tiny_specs):
     """Native depth (TUM, ETH3D) or the sidecar depth of the others: the generator's exact
     z-depth to within the file's quantisation, sky and out-of-range as 0."""

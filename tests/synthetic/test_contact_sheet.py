@@ -18,8 +18,9 @@ from romeo_harness.report.contact_sheet import (
 
 def test_contact_sheet_of_the_tiny_suite(tiny_suite, tmp_path):
     rows = sheet_rows(tiny_suite)
-    assert [key for key, _ in rows] == ["kitti", "four_seasons", "cambridge", "cambridge",
-                                        "euroc", "eth3d", "tum_rgbd"]
+    # Registry order (rows are read through the registry); Cambridge's scene has two videos.
+    assert [key for key, _ in rows] == ["cambridge", "cambridge", "eth3d", "euroc",
+                                        "four_seasons", "kitti", "tum_rgbd"]
     out = write_contact_sheet(tiny_suite, tmp_path / "sheet.png")
     with Image.open(out) as png:
         assert png.format == "PNG" and png.mode == "RGB"

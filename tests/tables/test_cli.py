@@ -12,9 +12,13 @@ import pytest
 
 import romeo_harness.cli
 from romeo_harness.cli import table as table_cli
-from romeo_harness.report.tables.published import DATASET_KEYS
+from romeo_harness.methods.base import DepthPrior, MethodFacts, RunStatus, oracle_facts
 from romeo_harness.report.tables.render import FORMATS
-from romeo_harness.run.store import ResultsStore, RunKey, write_record
+from romeo_harness.run.dataset_config import dataset_sequences
+from romeo_harness.run.job import build_method
+from romeo_harness.run.plugins import DATASETS
+from romeo_harness.run.record import RunRecord, write_record
+from romeo_harness.run.store import ResultsStore, RunKey
 from tests.tables.helpers import check_latex_structure
 
 
@@ -25,20 +29,19 @@ def main():
 
 
 def _write_run(store: ResultsStore, tag: str, dataset: str, sequence: str, trial: int,
-               state: str, rte: float | None, ate: float | None, fps: float | None) -> None:
+               state: str, rte: float | None, ate: float | None, fps: float | None,
+               facts: MethodFacts = MethodFacts()) -> None:
     key = RunKey(tag, dataset, sequence, trial)
     ok = state == "ok"
-    write_record(
-        store.record_dir(key),
-        run={"key": {"tag": tag, "dataset": dataset, "sequence": sequence, "trial": trial},
-             "config_hash": f"hash_{tag}", "config": {"conf": {}},
-             "status": {"state": state, "lost_at_frame": None if ok else 3, "message": ""}},
+    record = RunRecord(
+        store.record_dir(key), key, f"hash_{tag}", RunStatus(state, None if ok else 3),
+        config={"conf": {}},
         metrics={"status": state, "rte_rmse_m": rte if ok else None,
                  "ate_rmse_m": ate if ok else None, "fps": fps, "alignment": ["se3", "sim3"],
                  "settings": {"max_dt_s": 0.01}},
         timing={"fps": fps}, provenance={"git_commit": "feedbeef", "git_dirty": False},
-        estimate=None,
     )
+    write_record(record.with_facts(facts))
 
 
 @pytest.fixture
@@ -157,18 +160,17 @@ def test_errors_are_one_line(tmp_path, main, capsys) -> None:
 
 
 def test_constants_agree() -> None:
-    assert table_cli.FORMATS == FORMATS and table_cli.DATASET_KEYS == DATASET_KEYS
-    assert set(table_cli.dataset_sequences()) == set(DATASET_KEYS)
-    assert table_cli.dataset_sequences()["kitti"][:2] == ["00", "03"]
+    assert table_cli.FORMATS == FORMATS
+    # --complete reads every registered dataset's sequence list from the registry's YAMLs.
+    assert set(dataset_sequences()) == set(DATASETS.names())
+    assert dataset_sequences()["kitti"][:2] == ["00", "03"]
 
 
 def test_oracle_rows_are_marked(tmp_path, main, store) -> None:
-    """A method whose record says it used an ORACLE prior is marked in the row name and
+    """A method whose record declares an ORACLE prior is marked in the row name and
     explained in the notes, so it is never read as a model's result."""
-    record = ResultsStore(store).record_dir(RunKey("mine", "kitti", "00", 0))
-    (record / "logs").mkdir(exist_ok=True)
-    (record / "logs" / "priors.txt").write_text("mono_prior: oracle (ORACLE: ground truth + noise)\n"
-                                                "mvs_prior: plane_sweep\n")
+    prior = oracle_facts(depth_prior=DepthPrior("oracle", oracle=True))
+    _write_run(ResultsStore(store), "mine", "kitti", "00", 0, "ok", 0.5, 1.0, 9.0, facts=prior)
     out = tmp_path / "tables"
     assert main(["table", "vo", "--records", str(store), "--out", str(out)]) == 0
     md = (out / "vo.md").read_text()
@@ -177,18 +179,26 @@ def test_oracle_rows_are_marked(tmp_path, main, store) -> None:
     assert "| DROID-VO |" in md  # the other rows are unmarked
 
 
+def test_a_log_saying_oracle_does_not_mark_a_record_that_declares_nothing(tmp_path, main,
+                                                                          store) -> None:
+    """Current records are marked from what the method declared, never from its logs."""
+    record = ResultsStore(store).record_dir(RunKey("droid_vo", "kitti", "00", 0))
+    (record / "logs").mkdir(exist_ok=True)
+    (record / "logs" / "priors.txt").write_text("mono_prior: oracle (ORACLE: ground truth + noise)\n")
+    out = tmp_path / "tables"
+    assert main(["table", "vo", "--records", str(store), "--out", str(out)]) == 0
+    md = (out / "vo.md").read_text()
+    assert "| DROID-VO |" in md and "[ORACLE]" not in md
+
+
 def test_methods_that_receive_ground_truth_poses_are_marked(tmp_path, main) -> None:
+    """gt_noisy declares it receives ground-truth poses; a record under another tag
+    carries that declaration into the table."""
     root = tmp_path / "results"
-    key = RunKey("noisy_gt", "kitti", "00", 0)
-    write_record(
-        ResultsStore(root).record_dir(key),
-        run={"key": {"tag": "noisy_gt", "dataset": "kitti", "sequence": "00", "trial": 0},
-             "config_hash": "h", "config": {"method": "gt_noisy", "conf": {}},
-             "status": {"state": "ok", "lost_at_frame": None, "message": ""}},
-        metrics={"status": "ok", "rte_rmse_m": 0.1, "ate_rmse_m": 0.2, "fps": 1.0,
-                 "alignment": ["se3", "sim3"], "settings": {"max_dt_s": 0.01}},
-        timing={"fps": 1.0}, provenance={"git_commit": "feedbeef", "git_dirty": False}, estimate=None,
-    )
+    declared = build_method("gt_noisy", {}).declared_facts()
+    assert declared.uses_ground_truth_poses and declared.oracle == ("gt_poses",)
+    _write_run(ResultsStore(root), "noisy_gt", "kitti", "00", 0, "ok", 0.1, 0.2, 1.0,
+               facts=declared)
     out = tmp_path / "tables"
     assert main(["table", "vo", "--records", str(root), "--out", str(out)]) == 0
     md = (out / "vo.md").read_text()

@@ -20,13 +20,9 @@ from romeo_harness.report.tables.consistency import (
     regenerate_main_tables,
     within_rounding,
 )
-from romeo_harness.report.tables.published import (
-    DISCREPANCIES_FILE,
-    PAPER_DIR,
-    PaperTableError,
-    load_paper_tables,
-    published_frame,
-)
+from romeo_harness.report.tables.paper_model import PaperTableError
+from romeo_harness.report.tables.paper_records import published_frame
+from romeo_harness.report.tables.published import DISCREPANCIES_FILE, PAPER_DIR, load_paper_tables
 
 
 @pytest.fixture(scope="module")

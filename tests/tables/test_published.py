@@ -11,29 +11,32 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from romeo_harness.core.config import REPO_ROOT
-from romeo_harness.report.tables.published import (
-    DATASET_KEYS,
-    DISCREPANCIES_FILE,
+from romeo_harness.report.tables.paper_model import PaperTableError, parse_cell
+from romeo_harness.report.tables.paper_records import (
     FRAME_COLUMNS,
-    METHODS_FILE,
-    PAPER_DIR,
     RECORD_COLUMNS,
     RECORD_METRIC_COLUMNS,
-    PaperTableError,
+    paper_records,
+    published_frame,
+)
+from romeo_harness.report.tables.published import (
+    DISCREPANCIES_FILE,
+    METHODS_FILE,
+    PAPER_DIR,
     load_methods,
     load_paper_table,
     load_paper_tables,
-    paper_records,
-    parse_cell,
-    published_frame,
 )
-from romeo_harness.run.config_files import load_yaml
+from romeo_harness.run.dataset_config import load_dataset_config
+from romeo_harness.run.plugins import DATASETS
 from romeo_harness.run.store import summarize
 
+# The six benchmarks the paper evaluates, in its column order (a fact of the paper that
+# these tests check the transcription against; the code reads datasets from the registry).
+PAPER_DATASETS = ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd")
 TABLE_NAMES = {
     "vo_main", "slam_main", "ablation", "efficiency", "depth_compare",
-    *(f"per_sequence_{d}.{p}" for d in DATASET_KEYS for p in ("vo", "slam")),
+    *(f"per_sequence_{d}.{p}" for d in PAPER_DATASETS for p in ("vo", "slam")),
 }
 
 
@@ -121,12 +124,22 @@ def test_levels_and_groups(tables, frame) -> None:
                 metric="rte")["level"] == "group"
 
 
+def test_the_paper_columns_are_registered_datasets(tables) -> None:
+    """The main tables print the six datasets in the paper's order, and each column's label
+    and group are the facts its adapter gives the registry (display name, indoor/outdoor)."""
+    for name in ("vo_main", "slam_main"):
+        columns = [c for c in tables[name].columns if not c.mean_of]
+        assert tuple(c.key for c in columns) == PAPER_DATASETS
+        for column in columns:
+            info = DATASETS.info(column.key)
+            assert column.label == info.display_name
+            assert column.group.split()[0].lower() == info.environment
+
+
 def test_sequences_are_the_dataset_configs(tables) -> None:
-    assert sorted(DATASET_KEYS) == sorted(p.stem for p in (REPO_ROOT / "configs" / "datasets")
-                                           .glob("*.yaml"))
-    for key in DATASET_KEYS:
-        expected = [str(s) for s in load_yaml(REPO_ROOT / "configs" / "datasets" / f"{key}.yaml")
-                    ["sequences"]]
+    assert set(PAPER_DATASETS) <= set(DATASETS.names())
+    for key in PAPER_DATASETS:
+        expected = list(load_dataset_config(key).sequences)
         for part in ("vo", "slam"):
             table = tables[f"per_sequence_{key}.{part}"]
             assert [c.key for c in table.columns if not c.mean_of] == expected
@@ -137,7 +150,7 @@ def test_sequences_are_the_dataset_configs(tables) -> None:
 
 def test_method_keys_are_consistent(tables) -> None:
     methods = load_methods()
-    for key in DATASET_KEYS:
+    for key in PAPER_DATASETS:
         assert tables[f"per_sequence_{key}.vo"].methods() == tables["vo_main"].methods()
         assert tables[f"per_sequence_{key}.slam"].methods() == tables["slam_main"].methods()
     assert {methods[m].system for m in tables["vo_main"].methods()} == {"vo"}
@@ -213,7 +226,7 @@ def _copy_with(tmp_path: Path, name: str, old: str, new: str) -> tuple[Path, int
      "mean_of: [kitti, four_seasons, euroc]",
      r"columns\[3\]\.mean_of\[2\]: expected a dataset column listed before"),
     ("vo_main.yaml", "{key: eth3d,", "{key: eth3d_slam,",
-     r"columns\[5\]\.key: expected a dataset key"),
+     r"columns\[5\]\.key: expected a registered dataset key \['cambridge', 'eth3d'"),
     ("per_sequence_kitti.yaml", '{paper: "10", sequence: "10"}', '{paper: "10", sequence: "09"}',
      r"sequences\[8\]\.sequence: sequence '09' appears twice"),
     ("per_sequence_tum_rgbd.yaml", 'average: "0.021/0.071"', 'average: "0.021"',

@@ -12,7 +12,7 @@ import pytest
 
 from romeo_harness.report.tables.layout import TableOptions
 from romeo_harness.report.tables.model import Cell, Table, TableColumn, TableRow, rank_rows
-from romeo_harness.report.tables.published import paper_records
+from romeo_harness.report.tables.paper_records import paper_records
 from romeo_harness.report.tables.render import (
     RenderError,
     csv_columns,

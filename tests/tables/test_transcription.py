@@ -8,12 +8,14 @@ import re
 import pytest
 
 from romeo_harness.core.config import REPO_ROOT
-from romeo_harness.report.tables.published import DATASET_KEYS, load_paper_tables
+from romeo_harness.report.tables.published import load_paper_table, load_paper_tables
 
 TEX = REPO_ROOT.parent / "shared" / "docs" / "romeo-paper.tex"
+# The paper's datasets in its column order; its appendix tables follow the same order.
+PAPER_DATASETS = [c.key for c in load_paper_table("vo_main").columns if not c.mean_of]
 # The tabulars of the .tex in document order.
 ORDER = ["depth_compare", "vo_main", "slam_main", "ablation", "efficiency",
-         *(f"per_sequence_{d}.{p}" for d in DATASET_KEYS for p in ("vo", "slam"))]
+         *(f"per_sequence_{d}.{p}" for d in PAPER_DATASETS for p in ("vo", "slam"))]
 # The two cells printed with a typo, read as noted in their files' notes.
 TYPOS = {"1.14//8.56": "1.14/8.56", "0.156/ 0.174": "0.156/0.174"}
 _RULES = re.compile(r"\\(toprule|midrule|bottomrule|hline|cline\{[^}]*\}|cmidrule\{[^}]*\})")

@@ -4,7 +4,7 @@
 open3d, rerun and pycolmap are each imported by one module only, and only when used.
 """
 
-from romeo_harness.report.export.record import ExportError, RunRecord, read_record
+from romeo_harness.report.export.record import ExportError, LoadedRecord, read_record
 from romeo_harness.report.export.run import ExportConfig, ExportResult, export_run
 
-__all__ = ["ExportConfig", "ExportError", "ExportResult", "RunRecord", "export_run", "read_record"]
+__all__ = ["ExportConfig", "ExportError", "ExportResult", "LoadedRecord", "export_run", "read_record"]

@@ -1,9 +1,11 @@
 """Reading a finished results record back for reports: poses, keyframe depths, diagnostics.
 
-A record is the folder the store writes per run (``harness/store.py``). Everything here
-reads; nothing writes into the store. The sequence a record was made on is rebuilt from
-its own ``run.json`` (dataset adapter and options) and ``provenance.json`` (data root),
-so a report needs nothing but the record folder, or a data root where the data moved.
+A record is the folder the store writes per run; its JSON files are read by the run
+layer's one reader (:func:`harness.run.record.read_record`), and this module adds the
+arrays a report draws. Everything here reads; nothing writes into the store. The sequence
+a record was made on is rebuilt from the record's config (dataset adapter and options)
+and provenance (data root), so a report needs nothing but the record folder, or a data
+root where the data moved.
 """
 
 from __future__ import annotations
@@ -19,13 +21,9 @@ import numpy as np
 
 from romeo_harness.core.errors import HarnessError, TrajectoryError
 from romeo_harness.core.trajectory import Trajectory
-from romeo_harness.run.store import (
-    MARKER,
-    StoreError,
-    read_estimate_trajectory,
-    read_json,
-    read_run,
-)
+from romeo_harness.run.record import RunRecord
+from romeo_harness.run.record import read_record as read_run_record
+from romeo_harness.run.record_files import MARKER, StoreError, read_estimate_trajectory
 
 if TYPE_CHECKING:
     from romeo_harness.core.sequence import Sequence
@@ -40,10 +38,11 @@ class ExportError(HarnessError):
 
 
 @dataclass(frozen=True)
-class RunRecord:
-    """One complete results record, read into memory.
+class LoadedRecord:
+    """One complete results record with its arrays, read into memory.
 
     Attributes:
+        run: the typed record (key, config, status, metrics, what the method used).
         record_dir: the record folder.
         tag, dataset, sequence, trial: the run key.
         state: "ok", "lost", "failed" or "timeout".
@@ -57,6 +56,7 @@ class RunRecord:
         data_root: the dataset root the run read (provenance), if recorded.
     """
 
+    run: RunRecord
     record_dir: Path
     tag: str
     dataset: str
@@ -84,32 +84,17 @@ class RunRecord:
         return conf if isinstance(conf, Mapping) else {}
 
 
-def read_record(record_dir: Path | str) -> RunRecord:
-    """Read a complete record (``run.json`` present).
+def read_record(record_dir: Path | str) -> LoadedRecord:
+    """Read a complete record (``run.json`` present) with its poses, depths and diagnostics.
 
     Raises:
         ExportError: the folder holds no complete record, or a file in it is malformed.
     """
     record_dir = Path(record_dir)
     try:
-        run = read_run(record_dir)
+        run = read_run_record(record_dir)
     except StoreError as exc:
         raise ExportError(str(exc)) from None
-    if run is None:
-        raise ExportError(
-            f"{record_dir / MARKER}: missing; expected a complete results record "
-            "(the run is unfinished, or this is not a record folder)"
-        )
-    try:
-        key, status = run["key"], run["status"]
-        tag, dataset, sequence = key["tag"], key["dataset"], key["sequence"]
-        trial = int(key["trial"])
-        state = str(status["state"])
-    except (KeyError, TypeError, ValueError):
-        raise ExportError(
-            f"{record_dir / MARKER}: expected 'key' {{tag, dataset, sequence, trial}} and "
-            "'status' {state}"
-        ) from None
     try:
         trajectory = read_estimate_trajectory(record_dir)
     except (KeyError, ValueError, OSError, TrajectoryError) as exc:
@@ -117,28 +102,21 @@ def read_record(record_dir: Path | str) -> RunRecord:
             f"{record_dir / 'estimate.npz'}: unreadable ({exc}); expected timestamps_s (N,), "
             "world_from_cam (N, 4, 4) and valid (N,)"
         ) from None
-    depths = _read_keyframe_depths(record_dir / "keyframes.npz", trajectory)
-    diagnostics = _read_npz(record_dir / "diagnostics.npz")
-    provenance_path = record_dir / "provenance.json"
-    data_root = None
-    if provenance_path.is_file():
-        try:
-            data_root = read_json(provenance_path).get("dataset_root")
-        except StoreError as exc:
-            raise ExportError(str(exc)) from None
-    return RunRecord(
+    data_root = run.provenance.get("dataset_root")
+    return LoadedRecord(
+        run=run,
         record_dir=record_dir,
-        tag=str(tag),
-        dataset=str(dataset),
-        sequence=str(sequence),
-        trial=trial,
-        state=state,
-        lost_at_frame=status.get("lost_at_frame"),
-        config=run.get("config", {}),
+        tag=run.key.tag,
+        dataset=run.key.dataset,
+        sequence=run.key.sequence,
+        trial=run.key.trial,
+        state=run.status.state,
+        lost_at_frame=run.status.lost_at_frame,
+        config=run.config,
         trajectory=trajectory,
-        keyframe_depths=depths,
-        diagnostics=diagnostics,
-        data_root=data_root,
+        keyframe_depths=_read_keyframe_depths(record_dir / "keyframes.npz", trajectory),
+        diagnostics=_read_npz(record_dir / "diagnostics.npz"),
+        data_root=None if data_root is None else str(data_root),
     )
 
 
@@ -172,7 +150,7 @@ def _read_keyframe_depths(path: Path, trajectory: Trajectory | None) -> dict[int
     return dict(sorted(depths.items()))
 
 
-def engine_setting(record: RunRecord, name: str) -> Any:
+def engine_setting(record: LoadedRecord, name: str) -> Any:
     """A setting of a DROID-style engine from the record's config (``conf.engine.<name>``),
     or None when the method has no such engine setting."""
     engine = record.method_conf().get("engine", {})
@@ -180,7 +158,7 @@ def engine_setting(record: RunRecord, name: str) -> Any:
 
 
 def sequence_records(store_root: Path | str, dataset: str, sequence: str,
-                     trial: int | None = None) -> list[RunRecord]:
+                     trial: int | None = None) -> list[LoadedRecord]:
     """Every complete record of one sequence in a store, sorted by (method tag, trial).
 
     Args:
@@ -209,7 +187,7 @@ def store_sequences(store_root: Path | str) -> list[tuple[str, str]]:
     return sorted(found)
 
 
-def load_record_sequence(record: RunRecord, data_root: Path | str | None = None) -> "Sequence":
+def load_record_sequence(record: LoadedRecord, data_root: Path | str | None = None) -> "Sequence":
     """The sequence the record was made on, rebuilt with the record's adapter and options.
 
     Images stay on disk until a frame is read. ``data_root`` replaces the root stored in
@@ -233,7 +211,7 @@ def load_record_sequence(record: RunRecord, data_root: Path | str | None = None)
     return seq
 
 
-def check_sequence_matches(record: RunRecord, seq: "Sequence", tol_s: float = 1e-6) -> None:
+def check_sequence_matches(record: LoadedRecord, seq: "Sequence", tol_s: float = 1e-6) -> None:
     """Raise ExportError unless ``seq`` has the record's frames (count and timestamps)."""
     traj = record.trajectory
     if traj is None:

@@ -37,7 +37,7 @@ from romeo_harness.report.export.fusion import (
 )
 from romeo_harness.report.export.record import (
     ExportError,
-    RunRecord,
+    LoadedRecord,
     check_sequence_matches,
     engine_setting,
     load_record_sequence,
@@ -87,7 +87,7 @@ class ExportResult:
     skipped: dict[str, str] = field(default_factory=dict)
 
 
-def estimate_in_world(record: RunRecord, gt: Trajectory | None, mode: str,
+def estimate_in_world(record: LoadedRecord, gt: Trajectory | None, mode: str,
                       max_dt_s: float = DEFAULT_MAX_DT_S) -> tuple[Sim3, str]:
     """``gt_world_from_est_world`` for ``mode`` and the mode applied ("none" without GT).
 
@@ -110,7 +110,7 @@ def estimate_in_world(record: RunRecord, gt: Trajectory | None, mode: str,
                           f"({exc}); export with alignment 'none'") from None
 
 
-def record_keyframes(record: RunRecord, sequence: "Sequence",
+def record_keyframes(record: LoadedRecord, sequence: "Sequence",
                      world_from_estimate: Sim3 = Sim3.identity()) -> list[Keyframe]:
     """The record's keyframes with valid poses, in the aligned world frame.
 
@@ -135,7 +135,7 @@ def record_keyframes(record: RunRecord, sequence: "Sequence",
     return keyframes
 
 
-def fusion_for(record: RunRecord, fusion: FusionConfig, scale: float) -> FusionConfig:
+def fusion_for(record: LoadedRecord, fusion: FusionConfig, scale: float) -> FusionConfig:
     """The fusion config with the engine's depth ceiling (1 / min inverse depth, at the
     export's scale) when the record has one and the config sets none."""
     ba = engine_setting(record, "ba")
@@ -209,7 +209,7 @@ def export_run(record_dir: Path | str, sequence: "Sequence | None", out_dir: Pat
     return result
 
 
-def _summary(record: RunRecord, result: ExportResult, config: ExportConfig) -> dict:
+def _summary(record: LoadedRecord, result: ExportResult, config: ExportConfig) -> dict:
     t = result.world_from_estimate
     return {
         "record": str(record.record_dir),

@@ -25,7 +25,7 @@ from romeo_harness.core.files import atomic_write
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.report.export.record import (
     ExportError,
-    RunRecord,
+    LoadedRecord,
     engine_setting,
     load_record_sequence,
     sequence_records,
@@ -65,7 +65,7 @@ def save_figure(fig: Figure, stem: Path | str, dpi: int = PNG_DPI) -> list[Path]
     return paths
 
 
-def estimates_of(records: list[RunRecord]) -> dict[str, Trajectory]:
+def estimates_of(records: list[LoadedRecord]) -> dict[str, Trajectory]:
     """Legend label -> trajectory of each record with at least one valid pose."""
     out = {}
     for record in records:
@@ -76,7 +76,7 @@ def estimates_of(records: list[RunRecord]) -> dict[str, Trajectory]:
     return out
 
 
-def residuals_of(records: list[RunRecord]) -> tuple[dict[str, np.ndarray], dict[str, int | None]]:
+def residuals_of(records: list[LoadedRecord]) -> tuple[dict[str, np.ndarray], dict[str, int | None]]:
     """Per method tag: the keyframes of all its trials stacked (rounds NaN-padded), and
     the BA iterations per flow round from its config."""
     stacks: dict[str, list[np.ndarray]] = {}
@@ -96,7 +96,7 @@ def residuals_of(records: list[RunRecord]) -> tuple[dict[str, np.ndarray], dict[
     return out, per_round
 
 
-def _ground_truth(records: list[RunRecord], seq: "Sequence | None",
+def _ground_truth(records: list[LoadedRecord], seq: "Sequence | None",
                   data_root: Path | str | None) -> tuple[Trajectory | None, str]:
     if seq is not None:
         return seq.gt, "" if seq.gt is not None else f"{seq.dataset}/{seq.name} has no ground truth"

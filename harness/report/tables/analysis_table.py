@@ -17,7 +17,8 @@ import pandas as pd
 
 from romeo_harness.report.tables.layout import TableOptions, build_table
 from romeo_harness.report.tables.model import Table
-from romeo_harness.report.tables.published import PAPER_DIR, PaperTable, load_paper_table
+from romeo_harness.report.tables.paper_model import PaperTable
+from romeo_harness.report.tables.published import PAPER_DIR, load_paper_table
 from romeo_harness.report.tables.records import RecordsError, dataset_cells
 
 ABLATION_SPEC = "ablation"

@@ -30,17 +30,14 @@ import pandas as pd
 
 from romeo_harness.report.tables.layout import TableOptions
 from romeo_harness.report.tables.model import Table
+from romeo_harness.report.tables.paper_model import MethodInfo, PaperTable
+from romeo_harness.report.tables.paper_records import published_frame, records_from_frame
+from romeo_harness.report.tables.paper_yaml import YamlDocument, expect_mapping
 from romeo_harness.report.tables.published import (
     DISCREPANCIES_FILE,
     PAPER_DIR,
-    MethodInfo,
-    PaperTable,
-    YamlDocument,
-    expect_mapping,
     load_methods,
     load_paper_tables,
-    published_frame,
-    records_from_frame,
 )
 from romeo_harness.report.tables.vo_table import (
     SLAM_SPEC,

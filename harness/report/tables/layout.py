@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from romeo_harness.report.tables.extra_datasets import extra_dataset_columns, extra_dataset_note
 from romeo_harness.report.tables.model import (
     METRIC_INFO,
     Cell,
@@ -27,7 +28,8 @@ from romeo_harness.report.tables.model import (
     TableRow,
     rank_rows,
 )
-from romeo_harness.report.tables.published import PaperTable, load_methods
+from romeo_harness.report.tables.paper_model import PaperTable
+from romeo_harness.report.tables.published import load_methods
 from romeo_harness.report.tables.records import CELL_COLUMNS, check_cells
 
 PAPER_SUFFIX = " (paper)"
@@ -171,16 +173,22 @@ def _notes(spec: PaperTable, columns: Sequence[TableColumn], options: TableOptio
 
 
 def build_table(spec: PaperTable, cells: pd.DataFrame, options: TableOptions = TableOptions(),
-                *, name: str, caption: str) -> Table:
+                *, name: str, caption: str, extra_datasets: bool = False) -> Table:
     """Lay ``cells`` (per-dataset, see ``harness.tables.records``) out as ``spec``.
 
     Record rows come first (``options.methods`` or every method in the cells), then,
     with ``options.with_paper``, the published rows of ``spec`` (their averages as
     printed). Attributes (e.g. the ablation's NAT/MVS marks) of a record row are those
-    of the spec's row for the same method.
+    of the spec's row for the same method. With ``extra_datasets``, a registered
+    dataset of the cells that ``spec`` does not print gets columns after the paper's
+    (``extra_datasets.py``); else it is only named in the notes.
     """
     cells = check_cells(cells)
     columns = table_columns(spec)
+    extra: tuple[TableColumn, ...] = ()
+    if extra_datasets:
+        extra = extra_dataset_columns(columns, cells["dataset"])
+        columns += extra
     lookup = {(r.method, r.dataset, r.metric): Cell(float(r.value), r.state)
               for r in cells.itertuples(index=False)}
     known = load_methods(spec.path.parent)
@@ -206,6 +214,9 @@ def build_table(spec: PaperTable, cells: pd.DataFrame, options: TableOptions = T
     notes = _notes(spec, columns, options)
     notes += [f"{display_of(m)}{ORACLE_MARK}: uses an {what}, not a model: it bounds what the "
               "method can do with such a prior." for m, what in options.oracles.items() if m in methods]
+    extra_note = extra_dataset_note(extra)
+    if extra_note:
+        notes.append(extra_note)
     shown = {c.key for c in columns} | {k for c in columns for k in c.mean_of}
     hidden = sorted(set(cells.loc[cells["method"].isin(methods), "dataset"]) - shown)
     if hidden:

@@ -3,7 +3,7 @@
 A *record* is one row per (method, dataset, sequence) with ``status`` and the metric
 columns ``rte_rmse_m``, ``ate_rmse_m``, ``fps``: what :func:`harness.store.summarize`
 gives for the harness's own results (medians over ok trials) and what
-:func:`harness.tables.published.paper_records` gives for the paper's appendix.
+:func:`harness.tables.paper_records.paper_records` gives for the paper's appendix.
 
 A *cell* is one (method, dataset, metric) value with a state: ``value``, ``lost`` (the
 paper's ``--``: the method lost track or failed on at least one sequence of the dataset)
@@ -20,8 +20,8 @@ import numpy as np
 import pandas as pd
 
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.report.tables.published import RECORD_COLUMNS, RECORD_METRIC_COLUMNS
-from romeo_harness.run.store import ResultsStore, read_json, summarize
+from romeo_harness.report.tables.paper_records import RECORD_COLUMNS, RECORD_METRIC_COLUMNS
+from romeo_harness.run.store import ResultsStore, summarize
 
 CELL_COLUMNS = ("method", "dataset", "metric", "value", "state", "n_sequences")
 STATES = ("value", "lost", "missing")
@@ -52,23 +52,20 @@ def store_provenance(root: Path | str) -> dict[str, Any]:
     """What the records of a results folder were made with: git commits, config hashes
     per method, alignment modes and association settings, read from the records."""
     root = Path(root)
-    table = ResultsStore(root).table()
     commits, hashes, alignment, max_dt = set(), {}, set(), set()
-    for _, row in table.iterrows():
-        record = Path(row["record"])
-        prov = read_json(record / "provenance.json")
-        metrics = read_json(record / "metrics.json")
-        commit = prov.get("git_commit")
+    records = list(ResultsStore(root).records())
+    for record in records:
+        commit = record.provenance.get("git_commit")
         if commit:
-            commits.add(f"{commit}{' (dirty)' if prov.get('git_dirty') else ''}")
-        hashes.setdefault(row["method"], set()).add(row["config_hash"])
-        alignment.update(metrics.get("alignment") or [])
-        dt = (metrics.get("settings") or {}).get("max_dt_s")
+            commits.add(f"{commit}{' (dirty)' if record.provenance.get('git_dirty') else ''}")
+        hashes.setdefault(record.key.tag, set()).add(record.config_hash)
+        alignment.update(record.metrics.get("alignment") or [])
+        dt = (record.metrics.get("settings") or {}).get("max_dt_s")
         if dt is not None:
             max_dt.add(dt)
     return {
         "records": str(root),
-        "n_records": len(table),
+        "n_records": len(records),
         "record_git_commits": sorted(commits),
         "config_hashes": {m: sorted(h) for m, h in sorted(hashes.items())},
         "record_alignment_modes": sorted(alignment),
@@ -76,55 +73,41 @@ def store_provenance(root: Path | str) -> dict[str, Any]:
     }
 
 
+# How a table names each ORACLE input a record declares (``RunRecord.oracle``).
+ORACLE_LABELS = {"gt_poses": "poses", "gt_depth_prior": "mono prior", "gt_mvs": "mvs prior",
+                 "gt_flow": "flow"}
+
+
 def store_oracles(root: Path | str) -> dict[str, str]:
-    """Methods whose records used ground truth (an ORACLE prior or flow), with what it was:
-    such rows are marked in every table, never passed off as a model's result."""
+    """Methods whose records used ground truth (an ORACLE prior, flow or poses), with what
+    it was, from what each record declares: such rows are marked in every table, never
+    passed off as a model's result."""
     found: dict[str, set[str]] = {}
-    for _, row in ResultsStore(root).table().iterrows():
-        record = Path(row["record"])
-        priors = record / "logs" / "priors.txt"
-        if priors.is_file():
-            for line in priors.read_text().splitlines():
-                if "ORACLE" in line and line.split(":")[0] in ("mono_prior", "mvs_prior"):
-                    found.setdefault(row["method"], set()).add(line.split(":")[0].replace("_", " "))
-        diagnostics = record / "diagnostics.npz"
-        if diagnostics.is_file() and "oracle_flow" in np.load(diagnostics).files:
-            found.setdefault(row["method"], set()).add("flow")
-        if _declares_ground_truth(read_json(record / "run.json")):
-            found.setdefault(row["method"], set()).add("poses")
+    for record in ResultsStore(root).records():
+        for name in record.oracle:
+            found.setdefault(record.key.tag, set()).add(ORACLE_LABELS[name])
     return {m: "ORACLE " + ", ".join(sorted(w)) + " (ground truth + noise)" for m, w in sorted(found.items())}
-
-
-def _declares_ground_truth(run: Mapping[str, Any]) -> bool:
-    """The record's method class receives GT poses (``VOMethod.uses_ground_truth``, e.g.
-    gt_noisy); a plugin that no longer imports counts as not declaring it."""
-    from romeo_harness.run.plugins import method_class
-
-    try:
-        cls = method_class(str((run.get("config") or {}).get("method", "")))
-    except HarnessError:
-        return False
-    return bool(getattr(cls, "uses_ground_truth", False))
 
 
 def store_attributes(root: Path | str, oracles: Mapping[str, str]) -> dict[str, dict[str, Any]]:
     """The ablation's attribute columns (mono depth, NAT, MVS) of each method, read from
-    its records' resolved configs: what this harness ran, not the paper's row."""
+    its first record (its declared depth prior and resolved config): what this harness
+    ran, not the paper's row. ``oracles`` (from :func:`store_oracles`) marks the mono
+    depth ORACLE where any record of the method used the ORACLE prior."""
     attributes: dict[str, dict[str, Any]] = {}
-    for _, row in ResultsStore(root).table().iterrows():
-        if row["method"] in attributes:
+    for record in ResultsStore(root).records():
+        tag = record.key.tag
+        if tag in attributes:
             continue
-        config = (read_json(Path(row["record"]) / "run.json").get("config") or {})
-        conf = config.get("conf") or {}
-        mono = (conf.get("mono") or {}).get("model")
+        if record.depth_prior is None:
+            attributes[tag] = {"mono_depth": None, "nat": False, "mvs": False}
+            continue
+        conf = record.config.get("conf") or {}
         mvs_on = bool((conf.get("guidance") or {}).get("use_mvs")) and (conf.get("mvs") or {}).get("model") != "none"
         flow = (conf.get("flow") or {}).get("model")
-        if mono is None:
-            attributes[row["method"]] = {"mono_depth": None, "nat": False, "mvs": False}
-            continue
-        mono_label = "ORACLE" if "mono prior" in oracles.get(row["method"], "") else mono
-        attributes[row["method"]] = {"mono_depth": mono_label, "nat": False if flow != "learned" else None,
-                                     "mvs": mvs_on}
+        mono_label = "ORACLE" if ORACLE_LABELS["gt_depth_prior"] in oracles.get(tag, "") else record.depth_prior.name
+        attributes[tag] = {"mono_depth": mono_label, "nat": False if flow != "learned" else None,
+                           "mvs": mvs_on}
     return attributes
 
 

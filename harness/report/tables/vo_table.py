@@ -1,6 +1,7 @@
 """The paper's main VO and SLAM tables (tab:result_VO_main, tab:result_SLAM_main) from
 per-sequence records: RTE/ATE per dataset (KITTI, 4Seasons, Cambridge | EuRoC, ETH3D,
-TUM-RGBD), then the outdoor and indoor averages.
+TUM-RGBD), then the outdoor and indoor averages; a registered dataset the paper does not
+evaluate gets a column after them (``extra_datasets``), in no average.
 
 A dataset's cell is the mean over its sequences, ``--`` when the method lost track or
 failed on any of them; an average is the mean of its three dataset cells, ``--`` when
@@ -31,7 +32,7 @@ def build_vo_table(
 ) -> Table:
     """The main VO table from per-sequence records (``method, dataset, sequence, status,
     rte_rmse_m, ate_rmse_m``), e.g. :func:`harness.tables.records.store_records` or
-    :func:`harness.tables.published.paper_records`.
+    :func:`harness.tables.paper_records.paper_records`.
 
     Args:
         records: per-sequence records.
@@ -64,4 +65,4 @@ def _build(spec_name: str, name: str, records: pd.DataFrame, options: TableOptio
            caption: str) -> Table:
     spec = load_paper_table(spec_name, paper_dir or PAPER_DIR)
     cells = dataset_cells(records, ("rte", "ate"), sequences)
-    return build_table(spec, cells, options, name=name, caption=caption)
+    return build_table(spec, cells, options, name=name, caption=caption, extra_datasets=True)

@@ -1,0 +1,67 @@
+"""ORACLE correspondences for the ``oracle`` flow model: what the ground truth says.
+
+The oracle flow reads GT depth and GT poses, so a run with it bounds what a flow model can
+do and is never a result about one (its results say ORACLE). A method that uses it feeds
+each frame's GT through :func:`remember_for_oracle`; the truth keeps only the frames the
+engine can still reference, so memory stays bounded by the window.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from romeo_harness.core.association import interpolate_poses
+from romeo_harness.core.camera import Camera
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.methods.base import MethodError
+from romeo_harness.methods.vo.engine import VOEngine
+
+
+class GroundTruthCorrespondences:
+    """ORACLE: where frame i's pixels land in frame j, from GT depth of i and GT poses.
+
+    A pixel is visible when it projects in front of camera j, inside the image, and (when
+    frame j's depth is known) not behind the surface j sees there (occlusion, 5 %).
+    """
+
+    def __init__(self, camera: Camera, gt: Trajectory, stamps_s: dict[int, float],
+                 depth_m: dict[int, np.ndarray], height: int, width: int) -> None:
+        self.camera, self.gt, self.stamps_s, self.depth_m = camera, gt, stamps_s, depth_m
+        self.height, self.width = height, width
+        v, u = np.mgrid[0:height, 0:width].astype(np.float64)
+        self._rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones_like(u)], -1)
+
+    def __call__(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray]:
+        depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)
+        stamps = np.array([self.stamps_s[i], self.stamps_s[j]])
+        order = np.argsort(stamps)  # edges run both ways in time; interpolation wants order
+        poses = interpolate_poses(self.gt, stamps[order]).world_from_cam[np.argsort(order)]
+        cam_j_from_cam_i = np.linalg.inv(poses[1]) @ poses[0]
+        points = self._rays * depth_i[..., None]
+        in_j = points @ cam_j_from_cam_i[:3, :3].T + cam_j_from_cam_i[:3, 3]
+        z = in_j[..., 2]
+        z_safe = np.where(z > 1e-6, z, 1.0)
+        u = self.camera.fx * in_j[..., 0] / z_safe + self.camera.cx
+        v = self.camera.fy * in_j[..., 1] / z_safe + self.camera.cy
+        visible = (depth_i > 0) & (z > 1e-6) & (u >= 0) & (u <= self.width - 1) & (v >= 0) & (v <= self.height - 1)
+        depth_j = self.depth_m.get(j)
+        if depth_j is not None:
+            ui = np.clip(np.round(u).astype(int), 0, self.width - 1)
+            vi = np.clip(np.round(v).astype(int), 0, self.height - 1)
+            seen = depth_j[vi, ui]
+            visible &= (seen <= 0) | (z <= seen * 1.05)
+        return np.stack([u, v], -1).astype(np.float32), visible
+
+
+def remember_for_oracle(engine: VOEngine, stamps_s: dict[int, float], depth_m: dict[int, np.ndarray],
+                        frame_index: int, stamp_s: float, depth: np.ndarray | None) -> None:
+    """Give the oracle flow this frame's GT, and keep GT only for frames the engine can
+    still reference (bounded memory)."""
+    if depth is None:
+        raise MethodError(f"the oracle flow needs GT depth; frame {frame_index} has none")
+    stamps_s[frame_index] = stamp_s
+    depth_m[frame_index] = depth
+    held = engine.window.frame_indices
+    oldest = held[0] if held else 0
+    for index in [k for k in depth_m if k < oldest]:
+        del depth_m[index]
