@@ -1,6 +1,6 @@
 """``export``: a run's 3D outputs (PLY, rerun .rrd, COLMAP model). Argument parsing only.
 
-    python -m harness.export --record outputs/vo_synthetic/runs/tum_rgbd/<seq>/droid_vo/trial_0 \
+    python -m harness export --record outputs/vo_synthetic/runs/tum_rgbd/<seq>/droid_vo/trial_0 \
         --out reports/vo/3d/office
 
 ``register`` adds the same command to ``python -m harness`` (``harness/cli.py``).

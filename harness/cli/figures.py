@@ -1,7 +1,7 @@
 """``figures``: the report figures of a results store, as PNG and PDF. Argument parsing only.
 
-    python -m harness.figures --store outputs/vo_synthetic --out reports/vo/figures
-    python -m harness.figures --store outputs/vo_synthetic --dataset tum_rgbd \
+    python -m harness figures --store outputs/vo_synthetic --out reports/vo/figures
+    python -m harness figures --store outputs/vo_synthetic --dataset tum_rgbd \
         --sequence rgbd_dataset_freiburg1_synth_office --out reports/vo/figures/office
 
 ``register`` adds the same command to ``python -m harness`` (``harness/cli.py``).

@@ -4,7 +4,7 @@
 --out DIR [--with-paper]`` writes ``DIR/<name>.md``, ``.tex``, ``.csv`` and the CSV's
 ``.provenance.json``; ``python -m harness table paper-check`` lists where the paper's
 numbers disagree with each other and compares that with configs/paper/discrepancies.yaml.
-Argument parsing only: the work is in ``harness.tables``.
+Argument parsing only: the work is in ``romeo_harness.report.tables``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ logger = logging.getLogger(__name__)
 
 PAPER = "PAPER"
 EXIT_DISCREPANCY = 1
-FORMATS = ("md", "tex", "csv")  # harness.tables.render.FORMATS, without importing pandas
+FORMATS = ("md", "tex", "csv")  # romeo_harness.report.tables.render.FORMATS, without importing pandas
 # kind -> (the paper's table it follows, its builder, help). Builders are imported when a
 # table is built, so that `python -m harness <other command>` does not import pandas.
 KINDS: dict[str, tuple[str, str, str]] = {

@@ -1,7 +1,7 @@
 """Trajectory readers and writers: TUM, KITTI and EuRoC. The only place these formats are parsed.
 
-Every reader returns a :class:`~harness.trajectory.Trajectory` or raises
-:class:`~harness.errors.FormatError` naming the file, the 1-based line and what was
+Every reader returns a :class:`~romeo_harness.core.trajectory.Trajectory` or raises
+:class:`~romeo_harness.core.errors.FormatError` naming the file, the 1-based line and what was
 expected. Real files are messy, so readers accept what the field writes:
 
 - comment lines starting with ``#`` (and a CSV header line without ``#``), blank lines,

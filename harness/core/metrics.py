@@ -1,6 +1,6 @@
 """Trajectory error metrics: ATE, RTE, RPE and the KITTI devkit's t_rel / r_rel.
 
-Every metric is a pure function of one :class:`~harness.alignment.Association`, so all
+Every metric is a pure function of one :class:`~romeo_harness.core.association.Association`, so all
 numbers in a result come from the same matched poses. Definitions (RoMeO paper, Sec.
 Metrics, ORB-SLAM3 convention):
 

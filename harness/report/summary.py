@@ -26,7 +26,7 @@ def _cell(value: Any, decimals: int = 4) -> str:
 
 
 def write_summary_markdown(path: Path | str, conf: Any, config_path: Path | None, summary: Any, tally: str) -> Path:
-    """Write ``summary`` (from :func:`harness.store.summarize`) with a provenance header."""
+    """Write ``summary`` (from :func:`romeo_harness.run.store.summarize`) with a provenance header."""
     prov = collect_provenance()
     metrics = list(conf.metrics)
     show_pct = "rte_rmse_m" in metrics and "ref_path_length_m" in metrics

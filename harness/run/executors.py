@@ -1,6 +1,6 @@
 """Where jobs run: a local process pool (default) or a Ray cluster.
 
-Both run :func:`harness.runner.execute_job` and return one JobResult per job, in job
+Both run :func:`romeo_harness.run.runner.execute_job` and return one JobResult per job, in job
 order. Each enforces the per-job time limit twice: politely inside the worker
 (SIGALRM, so the record keeps the frames timed so far) and, if the worker does not come
 back ``kill_grace_s`` later, by killing it and writing the timeout record itself.

@@ -30,7 +30,7 @@ logger = logging.getLogger(__name__)
 EMPTY_IMAGE = np.zeros((0, 0, 3), np.uint8)
 # A method's timestamps must equal the frame stamps; this allows float re-computation.
 STAMP_TOL_S = 1e-6
-# Packages whose versions go into every record's provenance (when installed).
+
 
 class JobTimeout(BaseException):
     """The job's time limit passed. A BaseException so a method's ``except Exception``
@@ -148,7 +148,7 @@ def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: Frame
     """
     cuda = _cuda(method.device)
     if cuda is not None:
-        cuda.cuda.reset_peak_memory_stats()
+        cuda.cuda.reset_peak_memory_stats(method.device)
     timer.rss_start_mb = _max_rss_mb()
     phase, index = "start", -1
     sync = _synchroniser(cuda, method.device)
@@ -183,7 +183,7 @@ def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: Frame
     finally:
         timer.peak_rss_mb = _max_rss_mb()
         if cuda is not None:
-            timer.cuda_peak_mb = cuda.cuda.max_memory_allocated() / 2**20
+            timer.cuda_peak_mb = cuda.cuda.max_memory_allocated(method.device) / 2**20
     if not isinstance(estimate, Estimate):
         message = f"finish() returned {type(estimate).__name__}, not Estimate"
         return Estimate(None, RunStatus.failed(message))

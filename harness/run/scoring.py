@@ -31,7 +31,7 @@ logger = logging.getLogger(__name__)
 
 @lru_cache(maxsize=1)
 def evaluate_keys() -> tuple[str, ...]:
-    """The scalar keys :func:`harness.evaluate.evaluate` returns, found by evaluating a
+    """The scalar keys :func:`romeo_harness.core.evaluate.evaluate` returns, found by evaluating a
     tiny fixed helix (so this list can never drift from evaluate itself)."""
     t = np.arange(12, dtype=np.float64)
     positions = np.column_stack([np.cos(t / 3), np.sin(t / 3), 0.1 * t])

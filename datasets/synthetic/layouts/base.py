@@ -137,7 +137,7 @@ def write_text(path: Path, text: str) -> None:
 
 
 def prepend_lines(path: Path, lines: list[str]) -> None:
-    """Add comment lines on top of a file written by harness.io (native headers are longer)."""
+    """Add comment lines on top of a file written by romeo_harness.core.formats (native headers are longer)."""
     write_text(path, "".join(line + "\n" for line in lines) + path.read_text(encoding="utf-8"))
 
 

@@ -120,7 +120,7 @@ def plot_trajectories_top_down(
     """Top-down view of every estimate against ``gt``: Sim(3) panel, SE(3) panel.
 
     The plane comes from ``up`` when the dataset defines gravity, else from the ground
-    truth's principal axes (:func:`harness.figures.plane.top_down_plane`). The ground
+    truth's principal axes (:func:`romeo_harness.report.figures.plane.top_down_plane`). The ground
     truth is drawn over the time span of the estimates. Circles mark starts, squares
     ends. An estimate that cannot be aligned is listed in the legend, not drawn.
 

@@ -3,7 +3,7 @@
 - ``appendix_average``: each appendix row's printed ``average`` against the mean of its
   printed sequences (and ``--`` exactly when a sequence is ``--``);
 - ``main_from_appendix``: the main VO and SLAM tables against the same tables *built*
-  by :mod:`harness.tables.vo_table` from the appendix's per-sequence numbers (dataset
+  by :mod:`romeo_harness.report.tables.vo_table` from the appendix's per-sequence numbers (dataset
   cells, outdoor and indoor averages, and the ``--`` cells);
 - ``group_mean``: each printed mean column (Avg error, the ablation's Mean) against the
   mean of the same row's printed dataset cells;

@@ -1,12 +1,12 @@
 """Lay per-dataset cells out as one of the paper's tables, with its published rows beside.
 
 The layout (printed columns, their labels and groups, which columns are means of which,
-the decimals) comes from the paper's own table file (``harness.tables.published``), so
+the decimals) comes from the paper's own table file (``romeo_harness.report.tables.published``), so
 a table built from our results lines up with the published one cell for cell.
 
 Mean columns follow the paper: the mean of the row's *dataset cells* (not of all its
 sequences), ``--`` as soon as one of them is ``--`` (checked against every average
-the paper prints: ``harness.tables.consistency``).
+the paper prints: ``romeo_harness.report.tables.consistency``).
 """
 
 from __future__ import annotations
@@ -174,7 +174,7 @@ def _notes(spec: PaperTable, columns: Sequence[TableColumn], options: TableOptio
 
 def build_table(spec: PaperTable, cells: pd.DataFrame, options: TableOptions = TableOptions(),
                 *, name: str, caption: str, extra_datasets: bool = False) -> Table:
-    """Lay ``cells`` (per-dataset, see ``harness.tables.records``) out as ``spec``.
+    """Lay ``cells`` (per-dataset, see ``romeo_harness.report.tables.records``) out as ``spec``.
 
     Record rows come first (``options.methods`` or every method in the cells), then,
     with ``options.with_paper``, the published rows of ``spec`` (their averages as

@@ -16,7 +16,7 @@ from romeo_harness.report.tables.published import PAPER_DIR, load_paper_tables
 if TYPE_CHECKING:
     import pandas as pd
 
-# The columns of a per-sequence record, as harness.store.summarize gives them.
+# The columns of a per-sequence record, as romeo_harness.run.store.summarize gives them.
 RECORD_METRIC_COLUMNS = {"rte": "rte_rmse_m", "ate": "ate_rmse_m", "fps": "fps"}
 RECORD_COLUMNS = ("method", "dataset", "sequence", "n_trials", "n_ok", "status",
                   *RECORD_METRIC_COLUMNS.values())
@@ -61,7 +61,7 @@ def published_frame(tables: Mapping[str, PaperTable] | None = None) -> "pd.DataF
 
 
 def records_from_frame(frame: "pd.DataFrame") -> "pd.DataFrame":
-    """Per-sequence records (the shape of ``harness.store.summarize``) from the frame's
+    """Per-sequence records (the shape of ``romeo_harness.run.store.summarize``) from the frame's
     sequence-level rows: status ``lost`` where the paper prints ``--``, else ``ok``."""
     import numpy as np
     import pandas as pd
@@ -87,7 +87,7 @@ def records_from_frame(frame: "pd.DataFrame") -> "pd.DataFrame":
 def paper_records(directory: Path | str = PAPER_DIR) -> "pd.DataFrame":
     """The paper's per-sequence numbers (appendix tables) as per-sequence records.
 
-    The same columns as :func:`harness.store.summarize` gives for the harness's own
+    The same columns as :func:`romeo_harness.run.store.summarize` gives for the harness's own
     results (``method, dataset, sequence, n_trials, n_ok, status, rte_rmse_m,
     ate_rmse_m, fps``), so every table builder takes either. FPS is not published per
     sequence (NaN).

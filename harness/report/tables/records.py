@@ -1,9 +1,9 @@
 """Per-sequence records from a results store, and the paper's rule for per-dataset cells.
 
 A *record* is one row per (method, dataset, sequence) with ``status`` and the metric
-columns ``rte_rmse_m``, ``ate_rmse_m``, ``fps``: what :func:`harness.store.summarize`
+columns ``rte_rmse_m``, ``ate_rmse_m``, ``fps``: what :func:`romeo_harness.run.store.summarize`
 gives for the harness's own results (medians over ok trials) and what
-:func:`harness.tables.paper_records.paper_records` gives for the paper's appendix.
+:func:`romeo_harness.report.tables.paper_records.paper_records` gives for the paper's appendix.
 
 A *cell* is one (method, dataset, metric) value with a state: ``value``, ``lost`` (the
 paper's ``--``: the method lost track or failed on at least one sequence of the dataset)
@@ -133,7 +133,7 @@ def check_records(records: pd.DataFrame, where: str = "records") -> pd.DataFrame
         raise RecordsError(
             f"{where}: {first['method']} on {first['dataset']}/{first['sequence']} has "
             f"{int(dup.sum())} rows; expected one record per (method, dataset, sequence) "
-            "(summarize trials first: harness.store.summarize)"
+            "(summarize trials first: romeo_harness.run.store.summarize)"
         )
     return out
 

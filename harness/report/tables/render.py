@@ -1,4 +1,4 @@
-"""Render a :class:`harness.tables.model.Table` as Markdown, LaTeX (booktabs) or CSV.
+"""Render a :class:`romeo_harness.report.tables.model.Table` as Markdown, LaTeX (booktabs) or CSV.
 
 Marks: the best value of a column is bold (``**x**`` / ``\\textbf{x}``), the second
 underlined (``<u>x</u>`` / ``\\underline{x}``); ``--`` where the method lost track or

@@ -6,7 +6,7 @@ evaluate gets a column after them (``extra_datasets``), in no average.
 A dataset's cell is the mean over its sequences, ``--`` when the method lost track or
 failed on any of them; an average is the mean of its three dataset cells, ``--`` when
 any of them is ``--`` (the paper's rule, checked against its appendix in
-``harness.tables.consistency``).
+``romeo_harness.report.tables.consistency``).
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ def build_vo_table(
     paper_dir: str | None = None,
 ) -> Table:
     """The main VO table from per-sequence records (``method, dataset, sequence, status,
-    rte_rmse_m, ate_rmse_m``), e.g. :func:`harness.tables.records.store_records` or
-    :func:`harness.tables.paper_records.paper_records`.
+    rte_rmse_m, ate_rmse_m``), e.g. :func:`romeo_harness.report.tables.records.store_records` or
+    :func:`romeo_harness.report.tables.paper_records.paper_records`.
 
     Args:
         records: per-sequence records.
