@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import cProfile
 import io as text_io
-import json
 import os
 import platform
 import pstats
@@ -23,6 +22,7 @@ from pathlib import Path
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.run.config_files import real_data_root
 from romeo_harness.run.job import single_job
+from romeo_harness.run.record import read_record
 from romeo_harness.run.runner import execute_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
@@ -38,8 +38,8 @@ def _run(root: Path, conf: dict, out: Path, dataset: str = "tum_rgbd", sequence:
          options: dict | None = None) -> tuple[dict, dict]:
     job = single_job("droid_vo", conf, dataset, root, sequence, out, options=options)
     result = execute_job(job)
-    record = Path(result.record_dir)
-    return json.loads((record / "metrics.json").read_text()), json.loads((record / "timing.json").read_text())
+    record = read_record(result.record_dir)
+    return dict(record.metrics), dict(record.timing)
 
 
 def _profile(root: Path, out: Path, top: int = 12) -> str:
