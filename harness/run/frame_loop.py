@@ -37,7 +37,6 @@ class JobTimeout(BaseException):
     cannot swallow it."""
 
 
-
 # --- timing
 
 
@@ -139,6 +138,16 @@ def deadline(seconds: float | None) -> Iterator[None]:
 # --- frame loop
 
 
+def _timed(sync: Callable[[], None], call: Callable[..., Any], *args: Any) -> tuple[Any, float]:
+    """``call(*args)`` and its wall time; ``sync`` before (work queued earlier, such as
+    frame loading, is not this call's) and after (kernels the call queued are)."""
+    sync()
+    t0 = time.perf_counter()
+    result = call(*args)
+    sync()
+    return result, time.perf_counter() - t0
+
+
 def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: FrameTimer) -> Estimate:
     """Stream ``seq`` through ``method``; exceptions inside the method become failed status.
 
@@ -153,25 +162,13 @@ def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: Frame
     phase, index = "start", -1
     sync = _synchroniser(cuda, method.device)
     try:
-        sync()
-        t0 = time.perf_counter()
-        method.start(seq.camera, info)
-        sync()
-        timer.start_s = time.perf_counter() - t0
+        _, timer.start_s = _timed(sync, method.start, seq.camera, info)
         for index in range(len(seq)):
             phase = "track"
             frame = _load_frame(seq, index, method.needs_images, timer)
-            sync()  # work queued before (frame loading) is not this call's
-            t0 = time.perf_counter()
-            method.track(frame)
-            sync()  # kernels the call queued are part of its time
-            timer.frame_s.append(time.perf_counter() - t0)
+            timer.frame_s.append(_timed(sync, method.track, frame)[1])
         phase = "finish"
-        sync()
-        t0 = time.perf_counter()
-        estimate = method.finish()
-        sync()
-        timer.finish_s = time.perf_counter() - t0
+        estimate, timer.finish_s = _timed(sync, method.finish)
     except (JobTimeout, _FrameLoadError):
         raise
     except Exception as exc:  # a failure is a result: record it, never crash the run
