@@ -36,7 +36,7 @@ import torch
 from romeo_harness.core.camera import Camera
 from romeo_harness.methods.vo.ba import BAConfig, bundle_adjust
 from romeo_harness.methods.vo.depth_source import ConstantDepth, DepthSource
-from romeo_harness.methods.vo.flow import FlowModel, pool_to_grid, to_grey
+from romeo_harness.methods.vo.flow import FlowModel, to_grey
 from romeo_harness.methods.vo.lie import se3_inverse
 from romeo_harness.methods.vo.projective import pixel_grid, reproject
 from romeo_harness.methods.vo.window import EdgeView, KeyframeView, WindowView, window_pairs
@@ -371,8 +371,7 @@ class VOEngine:
         """Induced flow at full resolution -> flow model -> targets on the grid."""
         f = self.config.grid_factor
         induced_full, _ = self.induced_flow_full(poses, rho, ii, jj)
-        prediction = self.flow.predict(grey_i, grey_j, induced_full, edge_frames)
-        target, conf = pool_to_grid(prediction, f)
+        target, conf = self.flow.predict_grid(grey_i, grey_j, induced_full, edge_frames, f)
         target_t = torch.as_tensor(target, dtype=torch.float64).reshape(-1, 2)
         conf_t = torch.as_tensor(conf, dtype=torch.float64).reshape(-1, 1).expand(-1, 2).contiguous()
         return _Edge(target_t, conf_t)

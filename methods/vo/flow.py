@@ -48,6 +48,13 @@ class FlowModel(ABC):
             edge: (frame index of i, frame index of j), for oracles that look up truth.
         """
 
+    def predict_grid(self, image_i: np.ndarray, image_j: np.ndarray, induced_px: np.ndarray,
+                     edge: tuple[int, int], factor: int) -> tuple[np.ndarray, np.ndarray]:
+        """Targets (h, w, 2) in grid coordinates and confidences (h, w) for the engine's
+        1/``factor`` grid: by default the full-resolution prediction pooled over blocks
+        (:func:`pool_to_grid`); a model that can answer at the grid's own pixels overrides it."""
+        return pool_to_grid(self.predict(image_i, image_j, induced_px, edge), factor)
+
 
 def _grey(image: np.ndarray) -> np.ndarray:
     if image.ndim == 3:
@@ -153,12 +160,26 @@ class OracleFlow(FlowModel):
 
     def predict(self, image_i, image_j, induced_px, edge):
         target, visible = self.truth(*edge)
+        return FlowPrediction(*self._corrupt(target, visible, 1.0))
+
+    def predict_grid(self, image_i, image_j, induced_px, edge, factor):
+        """The truth at the grid's own pixel centres (fine x = factor (u + 0.5) - 0.5), so
+        zero noise means exact targets; pooling fine targets over a block would average
+        two surfaces at every depth edge. Noise and outliers are in full-resolution pixels."""
+        target, visible = self.truth(*edge, factor=factor)
+        noisy, conf = self._corrupt((target + 0.5) / factor - 0.5, visible, 1.0 / factor)
+        return noisy.astype(np.float64), conf
+
+    def _corrupt(self, target: np.ndarray, visible: np.ndarray, unit: float):
+        """Gaussian noise (``noise_px`` full-resolution pixels) and uniform outliers."""
         h, w = visible.shape
-        noisy = target + self._rng.normal(scale=self.config.noise_px, size=target.shape)
+        noisy = target.astype(np.float64)
+        if self.config.noise_px > 0:
+            noisy = noisy + self._rng.normal(scale=self.config.noise_px * unit, size=target.shape)
         if self.config.outlier_fraction > 0:
             out = self._rng.random((h, w)) < self.config.outlier_fraction
             noisy[out] = self._rng.uniform([0, 0], [w - 1, h - 1], size=(int(out.sum()), 2))
-        return FlowPrediction(noisy.astype(np.float32), visible.astype(np.float32))
+        return noisy.astype(np.float32), visible.astype(np.float32)
 
 
 def pool_to_grid(prediction: FlowPrediction, factor: int = 8) -> tuple[np.ndarray, np.ndarray]:

@@ -28,16 +28,30 @@ class GroundTruthCorrespondences:
                  depth_m: dict[int, np.ndarray], height: int, width: int) -> None:
         self.camera, self.gt, self.stamps_s, self.depth_m = camera, gt, stamps_s, depth_m
         self.height, self.width = height, width
-        v, u = np.mgrid[0:height, 0:width].astype(np.float64)
-        self._rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones_like(u)], -1)
 
-    def __call__(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray]:
-        depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)
+    def _rays(self, factor: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rays through the centres of a 1/factor grid's pixels (fine coordinate
+        factor (u + 0.5) - 0.5), and the fine pixel rows/columns whose depth they take."""
+        h, w = self.height // factor, self.width // factor
+        v, u = np.mgrid[0:h, 0:w].astype(np.float64)
+        x, y = factor * (u + 0.5) - 0.5, factor * (v + 0.5) - 0.5
+        rays = np.stack([(x - self.camera.cx) / self.camera.fx, (y - self.camera.cy) / self.camera.fy,
+                         np.ones_like(x)], -1)
+        rows = np.minimum(np.floor(y + 0.5).astype(int), self.height - 1)
+        cols = np.minimum(np.floor(x + 0.5).astype(int), self.width - 1)
+        return rays, rows, cols
+
+    def __call__(self, i: int, j: int, factor: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """(h, w, 2) full-resolution coordinates in j of the rays through frame i's pixels
+        (of the 1/factor grid: a ray through a block centre takes the depth of the fine
+        pixel nearest that centre, so target and ray are one 3D point) and the visibility."""
+        rays, rows, cols = self._rays(factor)
+        depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)[rows, cols]
         stamps = np.array([self.stamps_s[i], self.stamps_s[j]])
         order = np.argsort(stamps)  # edges run both ways in time; interpolation wants order
         poses = interpolate_poses(self.gt, stamps[order]).world_from_cam[np.argsort(order)]
         cam_j_from_cam_i = np.linalg.inv(poses[1]) @ poses[0]
-        points = self._rays * depth_i[..., None]
+        points = rays * depth_i[..., None]
         in_j = points @ cam_j_from_cam_i[:3, :3].T + cam_j_from_cam_i[:3, 3]
         z = in_j[..., 2]
         z_safe = np.where(z > 1e-6, z, 1.0)

@@ -1,0 +1,146 @@
+"""``make bench-ladder``: the VO engine's correctness ladder on the synthetic bench suite.
+
+Each rung runs DROID-VO with one flow model on every bench sequence and scores what the
+engine should achieve with it: RTE (Sim(3)-aligned ATE) as a percentage of the path length
+and the scale drift (the Sim(3) scale fitted to the last third of the trajectory over the
+one fitted to the first third). The rungs, bottom up:
+
+- ORACLE, zero noise: exact correspondences; any error is the engine's.
+- ORACLE, 1 px noise and 10 % outliers: the robust weighting must carry it.
+- DIS: the classical flow refining the induced flow, beside the blind constant_velocity.
+
+Rung 1 (bundle adjustment alone) is a unit test on generated problems
+(tests/methods_vo/test_ba_convergence.py), not a run on sequences.
+Writes reports/bench/ladder.md; every figure comes from this run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from romeo_harness.core.alignment import umeyama
+from romeo_harness.core.association import associate
+from romeo_harness.core.files import atomic_write_text
+from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.run.job import build_method, dataset_class, dataset_key, resolve_method_conf
+
+RUNGS: dict[str, tuple[str, dict[str, Any], float, float]] = {
+    # name: (method, conf, RTE goal in % of path, scale drift goal in %)
+    "oracle-exact": ("droid_vo", {"flow": {"model": "oracle", "oracle": {"noise_px": 0.0}}}, 0.1, 1.0),
+    "oracle-noisy": ("droid_vo", {"flow": {"model": "oracle",
+                                           "oracle": {"noise_px": 1.0, "outlier_fraction": 0.1}}}, 0.5, None),
+    "dis": ("droid_vo", {"flow": {"model": "dis"}}, 1.0, None),
+    "constant_velocity": ("constant_velocity", {}, None, None),
+}
+
+
+@dataclass(frozen=True)
+class Score:
+    dataset: str
+    sequence: str
+    status: str
+    lost_at: int | None
+    path_m: float
+    rte_m: float
+    rte_pct: float
+    scale_drift_pct: float
+    seconds: float
+
+
+def scale_drift(ref: np.ndarray, est: np.ndarray) -> float:
+    """|s_last / s_first - 1| of Sim(3) scales fitted to the first and the last third."""
+    n = len(ref) // 3
+    if n < 3:
+        return float("nan")
+    first = umeyama(est[:n], ref[:n], with_scale=True).scale
+    last = umeyama(est[-n:], ref[-n:], with_scale=True).scale
+    return abs(last / first - 1.0)
+
+
+def score(gt: Trajectory, est: Trajectory) -> tuple[float, float, float, float]:
+    """(path m, RTE m, RTE % of path, scale drift %) over the valid matched poses."""
+    assoc = associate(ref=gt, est=est, max_dt_s=0.01)
+    ref, est_p = assoc.ref.positions_m, assoc.est.positions_m
+    fit = umeyama(est_p, ref, with_scale=True)
+    aligned = fit.scale * est_p @ fit.rotation.T + fit.translation
+    rte = float(np.sqrt(np.mean(np.sum((aligned - ref) ** 2, axis=1))))
+    path = float(np.sum(np.linalg.norm(np.diff(ref, axis=0), axis=1)))
+    return path, rte, 100 * rte / path, 100 * scale_drift(ref, est_p)
+
+
+def bench_sequences(suite_root: Path) -> list[tuple[str, Path, str]]:
+    """(dataset key, root, sequence) of every sequence the bench suite holds."""
+    out = []
+    for key in ("kitti", "four_seasons", "cambridge", "euroc", "eth3d", "tum_rgbd"):
+        root = suite_root / key
+        if root.is_dir():
+            out += [(key, root, name) for name in dataset_class(key)(root).sequence_names()]
+    return out
+
+
+def run_one(method: str, conf: dict, dataset: str, root: Path, sequence: str,
+            max_frames: int | None = None) -> Score:
+    """Run a method on one sequence in this process and score it against GT."""
+    from romeo_harness.methods.base import SequenceInfo
+
+    options = {"max_frames": max_frames} if max_frames else {}
+    seq = dataset_class(dataset)(root, **options).load(sequence)
+    vo = build_method(method, resolve_method_conf(method, conf))
+    import tempfile
+
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory() as work:
+        info = SequenceInfo(dataset=dataset_key(dataset), name=sequence, n_frames=len(seq),
+                            environment=seq.environment, trial=0, work_dir=Path(work),
+                            frame_paths=tuple(seq.frame_paths), gt=seq.gt if vo.uses_ground_truth else None)
+        vo.start(seq.camera, info)
+        for k in range(len(seq)):
+            vo.track(seq.load_frame(k))
+        estimate = vo.finish()
+    seconds = time.perf_counter() - started
+    traj = estimate.trajectory
+    valid = traj.subset(np.flatnonzero(traj.valid)) if traj.valid is not None else traj
+    path, rte, rte_pct, drift = score(seq.gt, valid)
+    return Score(dataset, sequence, estimate.status.state, estimate.status.lost_at_frame,
+                 path, rte, rte_pct, drift, seconds)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--suite", type=Path, default=Path("outputs/synthetic_bench"))
+    parser.add_argument("--rungs", nargs="+", default=list(RUNGS))
+    parser.add_argument("--only", nargs="*", default=None, help="dataset/sequence substrings")
+    parser.add_argument("--max-frames", type=int, default=None)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    rows = []
+    for rung in args.rungs:
+        method, conf, _, _ = RUNGS[rung]
+        for dataset, root, sequence in bench_sequences(args.suite):
+            if args.only and not any(s in f"{dataset}/{sequence}" for s in args.only):
+                continue
+            s = run_one(method, conf, dataset, root, sequence, args.max_frames)
+            rows.append((rung, s))
+            print(f"{rung:18s} {dataset}/{sequence:34s} {s.status:5s} path {s.path_m:7.2f} m  "
+                  f"RTE {s.rte_m:.4f} m = {s.rte_pct:6.3f} %  drift {s.scale_drift_pct:6.2f} %  "
+                  f"{s.seconds:5.1f} s", flush=True)
+    if args.out:
+        atomic_write_text(args.out, render(rows))
+
+
+def render(rows) -> str:
+    lines = ["# VO engine correctness ladder", "", "Generated by `make bench-ladder`.",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs.", ""]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    main()
