@@ -17,6 +17,7 @@ Writes reports/bench/ladder.md; every figure comes from this run.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import time
@@ -30,6 +31,7 @@ from romeo_harness.core.alignment import umeyama
 from romeo_harness.core.association import associate
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.run.config_files import deep_merge
 from romeo_harness.run.job import build_method, dataset_class, dataset_key, resolve_method_conf
 
 RUNGS: dict[str, tuple[str, dict[str, Any], float, float]] = {
@@ -120,10 +122,12 @@ def main() -> None:
     parser.add_argument("--only", nargs="*", default=None, help="dataset/sequence substrings")
     parser.add_argument("--max-frames", type=int, default=None)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--conf", type=json.loads, default={}, help="JSON merged into each rung's config")
     args = parser.parse_args()
     rows = []
     for rung in args.rungs:
         method, conf, _, _ = RUNGS[rung]
+        conf = deep_merge(conf, args.conf) if method == "droid_vo" else conf
         for dataset, root, sequence in bench_sequences(args.suite):
             if args.only and not any(s in f"{dataset}/{sequence}" for s in args.only):
                 continue

@@ -25,10 +25,12 @@ class BAConfig:
 
     huber_px: float = 2.0  # robust kernel width on the flow residual
     pose_damping: float = 1e-4  # LM: added to the pose diagonal, absolute ...
-    pose_damping_rel: float = 1e-3  # ... and relative to it
+    pose_damping_rel: float = 0.0  # ... and relative to it
     depth_damping: float = 1e-4  # added to C, keeps textureless pixels well posed
+    lm_initial: float = 1e-4  # LM: first damping of every iteration, relative to the diagonal
+    lm_retries: int = 4  # refused steps retried with 10x damping (0: plain damped Gauss-Newton)
     min_inv_depth: float = 1e-3  # clamp after the update (1 km at unit scale)
-    max_inv_depth: float = 10.0
+    max_inv_depth: float = 1e3
 
 
 @dataclass(frozen=True)
@@ -89,56 +91,120 @@ def bundle_adjust(
         residual_px = float(torch.sqrt((wgt * r * r).sum() / wgt.sum().clamp_min(1e-12)))
         if free.numel() == 0 and not update_depth:
             break
-        Ji, Jj, Jr = rep.jac_i, rep.jac_j, rep.jac_rho
-        m = ii.shape[0]
-        WJi = (wgt[..., None] * Ji).reshape(m, 2 * p, 6)
-        WJj = (wgt[..., None] * Jj).reshape(m, 2 * p, 6)
-        Ji_f, Jj_f, r_f = Ji.reshape(m, 2 * p, 6), Jj.reshape(m, 2 * p, 6), r.reshape(m, 2 * p, 1)
-        WJi_t, WJj_t = WJi.transpose(1, 2), WJj.transpose(1, 2)
-        # Pose blocks (E, 6, 6) and gradients (E, 6), summed over pixels and both axes.
-        B = torch.zeros(n, n, 6, 6, dtype=poses.dtype)
-        B.index_put_((ii, ii), torch.bmm(WJi_t, Ji_f), accumulate=True)
-        Hij = torch.bmm(WJi_t, Jj_f)
-        B.index_put_((ii, jj), Hij, accumulate=True)
-        B.index_put_((jj, ii), Hij.transpose(1, 2), accumulate=True)
-        B.index_put_((jj, jj), torch.bmm(WJj_t, Jj_f), accumulate=True)
-        g_pose = torch.zeros(n, 6, dtype=poses.dtype)
-        g_pose.index_add_(0, ii, torch.bmm(WJi_t, r_f)[..., 0])
-        g_pose.index_add_(0, jj, torch.bmm(WJj_t, r_f)[..., 0])
-
-        if update_depth:
-            C = torch.zeros(n, p, dtype=poses.dtype)
-            C.index_add_(0, ii, (wgt * Jr * Jr).sum(-1))
-            g_rho = torch.zeros(n, p, dtype=poses.dtype)
-            g_rho.index_add_(0, ii, (wgt * Jr * r).sum(-1))
-            if depth_prior is not None:
-                rho_flat = rho.reshape(n, p)
-                jac_d = -1.0 / rho_flat**2  # d(1/rho)/d rho
-                w_d = depth_prior.weight.reshape(n, p)
-                C = C + w_d * jac_d**2
-                g_rho = g_rho + w_d * jac_d * (depth_prior.depth.reshape(n, p) - 1.0 / rho_flat)
-            C_inv = 1.0 / (C + config.depth_damping)
-            coupling = _Coupling.build(n, p, ii, jj, WJi.reshape(m, p, 2, 6), WJj.reshape(m, p, 2, 6), Jr)
-            S = B - coupling.schur(C_inv)
-            rhs = g_pose - coupling.apply(C_inv * g_rho)
+        system = _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth)
+        cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.huber_px)
+        # Levenberg-Marquardt: a step that raises the robust cost is refused and retried
+        # with ten times the damping, so an iteration never makes the state worse (plain
+        # Gauss-Newton overshoots along the window's weakly fixed scale and oscillates).
+        damping = config.lm_initial
+        for _attempt in range(config.lm_retries + 1):
+            new_poses, new_rho = _step(system, poses, rho, free, damping, config, update_depth)
+            if config.lm_retries == 0:
+                break
+            new_rep = reproject(new_poses, new_rho, intrinsics, ii, jj)
+            new_cost = _robust_cost(target - new_rep.coords, weight * new_rep.valid[..., None], new_rho,
+                                    depth_prior, config.huber_px)
+            if new_cost <= cost:
+                break
+            damping *= 10.0
         else:
-            S, rhs = B, g_pose
-        S = S.permute(0, 2, 1, 3).reshape(6 * n, 6 * n)
-        rhs = rhs.reshape(-1)
-
-        dxi = torch.zeros(6 * n, dtype=poses.dtype)
-        if free.numel():
-            idx = (6 * free[:, None] + torch.arange(6)).reshape(-1)
-            S_ff = S[idx][:, idx]
-            diag = torch.diagonal(S_ff)
-            S_ff = S_ff + torch.diag(config.pose_damping + config.pose_damping_rel * diag)
-            dxi[idx] = torch.linalg.solve(S_ff, rhs[idx])
-        if update_depth:
-            drho = C_inv * (g_rho - coupling.apply_transpose(dxi.reshape(n, 6)))
-            rho = (rho.reshape(n, p) + drho).reshape(n, h, w)
-            rho = rho.clamp(config.min_inv_depth, config.max_inv_depth)
-        poses = se3_exp(dxi.reshape(n, 6)) @ poses
+            break  # no damping helps: the state is (numerically) at a minimum
+        poses, rho = new_poses, new_rho
     return BAResult(poses, rho, residual_px, n_valid)
+
+
+@dataclass(frozen=True)
+class _System:
+    """The linearised problem of one iteration: pose blocks, depth diagonal, coupling."""
+
+    B: torch.Tensor  # (N, N, 6, 6)
+    g_pose: torch.Tensor  # (N, 6)
+    C: torch.Tensor | None  # (N, P) depth diagonal (None: pose-only)
+    g_rho: torch.Tensor | None  # (N, P)
+    coupling: "_Coupling | None"
+
+
+def _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth) -> _System:
+    Ji, Jj, Jr = rep.jac_i, rep.jac_j, rep.jac_rho
+    m = ii.shape[0]
+    dtype = r.dtype
+    WJi = (wgt[..., None] * Ji).reshape(m, 2 * p, 6)
+    WJj = (wgt[..., None] * Jj).reshape(m, 2 * p, 6)
+    Ji_f, Jj_f, r_f = Ji.reshape(m, 2 * p, 6), Jj.reshape(m, 2 * p, 6), r.reshape(m, 2 * p, 1)
+    WJi_t, WJj_t = WJi.transpose(1, 2), WJj.transpose(1, 2)
+    # Pose blocks (E, 6, 6) and gradients (E, 6), summed over pixels and both axes.
+    B = torch.zeros(n, n, 6, 6, dtype=dtype)
+    B.index_put_((ii, ii), torch.bmm(WJi_t, Ji_f), accumulate=True)
+    Hij = torch.bmm(WJi_t, Jj_f)
+    B.index_put_((ii, jj), Hij, accumulate=True)
+    B.index_put_((jj, ii), Hij.transpose(1, 2), accumulate=True)
+    B.index_put_((jj, jj), torch.bmm(WJj_t, Jj_f), accumulate=True)
+    g_pose = torch.zeros(n, 6, dtype=dtype)
+    g_pose.index_add_(0, ii, torch.bmm(WJi_t, r_f)[..., 0])
+    g_pose.index_add_(0, jj, torch.bmm(WJj_t, r_f)[..., 0])
+    if not update_depth:
+        return _System(B, g_pose, None, None, None)
+    C = torch.zeros(n, p, dtype=dtype)
+    C.index_add_(0, ii, (wgt * Jr * Jr).sum(-1))
+    g_rho = torch.zeros(n, p, dtype=dtype)
+    g_rho.index_add_(0, ii, (wgt * Jr * r).sum(-1))
+    if depth_prior is not None:
+        rho_flat = rho.reshape(n, p)
+        jac_d = -1.0 / rho_flat**2  # d(1/rho)/d rho
+        w_d = depth_prior.weight.reshape(n, p)
+        C = C + w_d * jac_d**2
+        g_rho = g_rho + w_d * jac_d * (depth_prior.depth.reshape(n, p) - 1.0 / rho_flat)
+    coupling = _Coupling.build(n, p, ii, jj, WJi.reshape(m, p, 2, 6), WJj.reshape(m, p, 2, 6), Jr)
+    return _System(B, g_pose, C, g_rho, coupling)
+
+
+def _step(system: _System, poses, rho, free, damping: float, config: BAConfig, update_depth: bool):
+    """The damped Gauss-Newton step from ``system``: depths eliminated (Schur), poses
+    solved densely, depths back-substituted; returns the updated (poses, rho)."""
+    n, h, w = rho.shape
+    if update_depth:
+        C = system.C + config.depth_damping + damping * system.C
+        C_inv = 1.0 / C
+        S = system.B - system.coupling.schur(C_inv)
+        rhs = system.g_pose - system.coupling.apply(C_inv * system.g_rho)
+    else:
+        S, rhs = system.B, system.g_pose
+    S = S.permute(0, 2, 1, 3).reshape(6 * n, 6 * n)
+    rhs = rhs.reshape(-1)
+    dxi = torch.zeros(6 * n, dtype=poses.dtype)
+    if free.numel():
+        idx = (6 * free[:, None] + torch.arange(6)).reshape(-1)
+        S_ff = S[idx][:, idx]
+        diag = torch.diagonal(S_ff)
+        S_ff = S_ff + torch.diag(config.pose_damping + (config.pose_damping_rel + damping) * diag)
+        dxi[idx] = torch.linalg.solve(S_ff, rhs[idx])
+    if update_depth:
+        drho = C_inv * (system.g_rho - system.coupling.apply_transpose(dxi.reshape(n, 6)))
+        rho = (rho.reshape(n, -1) + drho).reshape(n, h, w)
+        rho = rho.clamp(config.min_inv_depth, config.max_inv_depth)
+    updated = poses.clone()
+    if free.numel():
+        updated[free] = _orthonormalised(se3_exp(dxi.reshape(n, 6)[free]) @ poses[free])
+    return updated, rho
+
+
+def _orthonormalised(poses: torch.Tensor) -> torch.Tensor:
+    """Rotation blocks projected back onto SO(3): thousands of left-multiplied updates
+    otherwise accumulate rounding until a pose is no longer rigid."""
+    u, _, vh = torch.linalg.svd(poses[:, :3, :3])
+    out = poses.clone()
+    out[:, :3, :3] = u @ vh
+    return out
+
+
+def _robust_cost(r, weight, rho, depth_prior, delta: float) -> float:
+    """sum of conf * Huber(|r|) (quadratic below ``delta``) plus the depth prior term."""
+    norm = torch.linalg.norm(r, dim=-1)
+    huber = torch.where(norm <= delta, norm * norm, 2 * delta * norm - delta * delta)
+    cost = float((weight[..., 0] * huber).sum())
+    if depth_prior is not None:
+        cost += float((depth_prior.weight * (depth_prior.depth - 1.0 / rho) ** 2).sum())
+    return cost
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,9 @@ class DepthSource(Protocol):
 
     def initial_inv_depth(self, frame_index: int, image: np.ndarray, grid_shape: tuple[int, int],
                           previous: np.ndarray | None) -> np.ndarray:
-        """(h, w) inverse depth of a new keyframe; ``previous`` is the last keyframe's."""
+        """(h, w) inverse depth of a new keyframe; ``previous`` is the last keyframe's
+        inverse depth carried into this keyframe's view at its tracked pose (NaN where no
+        point lands), None for the first keyframe."""
 
     def prior(self, keyframe_indices: list[int], confidence: torch.Tensor) -> DepthPrior | None:
         """Targets and weights for the window's keyframes; ``confidence`` (N, h, w) is each
@@ -52,14 +54,18 @@ class DepthSource(Protocol):
 
 
 class ConstantDepth:
-    """DROID-VO's initialisation: a constant inverse depth, the previous keyframe's median."""
+    """DROID-VO's initialisation without a prior: a constant inverse depth for the first
+    keyframe; later ones take the previous keyframe's depths carried into their view,
+    holes filled with the median (a constant depth for every new keyframe would start
+    each one far from its scene, where the classical flow cannot recover)."""
 
     def __init__(self, init_inv_depth: float) -> None:
         self.init_inv_depth = init_inv_depth
 
     def initial_inv_depth(self, frame_index, image, grid_shape, previous):
-        value = self.init_inv_depth if previous is None else float(np.median(previous))
-        return np.full(grid_shape, value, dtype=np.float64)
+        if previous is None or not np.isfinite(previous).any():
+            return np.full(grid_shape, self.init_inv_depth, dtype=np.float64)
+        return np.where(np.isfinite(previous), previous, float(np.nanmedian(previous)))
 
     def prior(self, keyframe_indices, confidence):
         return None

@@ -39,6 +39,7 @@ from romeo_harness.methods.vo.depth_source import ConstantDepth, DepthSource
 from romeo_harness.methods.vo.flow import FlowModel, to_grey
 from romeo_harness.methods.vo.lie import se3_inverse
 from romeo_harness.methods.vo.projective import pixel_grid, reproject
+from romeo_harness.methods.vo.two_view import TwoViewConfig, initialise_two_view
 from romeo_harness.methods.vo.window import EdgeView, KeyframeView, WindowView, window_pairs
 
 logger = logging.getLogger(__name__)
@@ -65,6 +66,11 @@ class EngineConfig:
     refresh_old_edges: bool = False  # re-run the flow model on edges of older keyframes
     flow_converged_px: float = 0.3  # mean residual flow below which later rounds reuse targets
     keep_keyframes: bool = False  # SLAM: archive keyframes leaving the window (memory grows)
+    # A new frame starts at the last motion repeated instead of at rest. Off: with it the
+    # ORACLE rung breaks on the KITTI-like sequences near frame 30 (cause not yet found).
+    constant_velocity: bool = False
+    two_view_init: bool = True  # the second keyframe's pose from the essential matrix
+    two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
     ba: BAConfig = field(default_factory=BAConfig)
 
 
@@ -212,7 +218,7 @@ class VOEngine:
                        start: torch.Tensor | None = None) -> tuple[torch.Tensor, float]:
         """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
         if start is None:
-            start = self._last_pose.clone()  # identity motion from the previous frame
+            start = self._predicted_pose()
         poses = torch.stack([kf.cam_from_world, start])
         rho = torch.stack([kf.inv_depth, kf.inv_depth])
         ii, jj = torch.tensor([0]), torch.tensor([1])
@@ -232,6 +238,26 @@ class VOEngine:
         self._last_pose = pose
         return pose, mean_flow
 
+    def _current_pose(self, position: int) -> torch.Tensor | None:
+        """cam_from_world of tracked frame ``position`` with its keyframe's current pose."""
+        kf_index, cam_from_kf = self.frame_refs[position]
+        kf = next((k for k in self._window if k.frame_index == kf_index), None)
+        if kf is not None:
+            return torch.as_tensor(cam_from_kf) @ kf.cam_from_world
+        if kf_index in self.keyframe_poses:
+            return torch.as_tensor(cam_from_kf @ self.keyframe_poses[kf_index])
+        return None
+
+    def _predicted_pose(self) -> torch.Tensor:
+        """The new frame's starting pose: the last two frames' motion repeated (constant
+        velocity, with their poses as refined since), else the last frame's pose."""
+        if not self.config.constant_velocity or len(self.frame_refs) < 2:
+            return self._last_pose.clone()
+        last, previous = self._current_pose(-1), self._current_pose(-2)
+        if last is None or previous is None:
+            return self._last_pose.clone()
+        return last @ se3_inverse(previous) @ last
+
     def _store_relative(self, frame_index: int, kf: _Keyframe, cam_from_world: torch.Tensor) -> None:
         cam_from_kf = cam_from_world @ se3_inverse(kf.cam_from_world)
         self.frame_refs.append((kf.frame_index, cam_from_kf.numpy()))
@@ -239,7 +265,7 @@ class VOEngine:
     # ------------------------------------------------------------------ keyframes
 
     def _add_keyframe(self, frame_index: int, grey: np.ndarray, cam_from_world: torch.Tensor) -> None:
-        previous = self._window[-1].inv_depth.numpy() if self._window else None
+        previous = self._propagated_inv_depth(self._window[-1], cam_from_world) if self._window else None
         rho0 = self.depth.initial_inv_depth(frame_index, grey, self.grid_shape, previous)
         kf = _Keyframe(frame_index, grey, cam_from_world, torch.as_tensor(rho0, dtype=torch.float64))
         self._window.append(kf)
@@ -253,6 +279,28 @@ class VOEngine:
                 self._archive.append(old)
             self._edges = {k: e for k, e in self._edges.items() if old.frame_index not in k}
 
+    def _propagated_inv_depth(self, kf: _Keyframe, cam_from_world: torch.Tensor) -> np.ndarray:
+        """Keyframe ``kf``'s depths carried into a new keyframe at ``cam_from_world``: each
+        grid pixel's point projected to the nearest grid pixel of the new view, the nearest
+        point winning; (h, w) inverse depth, NaN where nothing lands."""
+        poses = torch.stack([kf.cam_from_world, cam_from_world])
+        rho = torch.stack([kf.inv_depth, kf.inv_depth])
+        rep = reproject(poses, rho, self.intrinsics, torch.tensor([0]), torch.tensor([1]))
+        h, w = self.grid_shape
+        coords = rep.coords[0].numpy()
+        # z' = rho_i Z_j, so the point's inverse depth in the new view is rho_i / z'.
+        valid = rep.valid[0].numpy()
+        inv_new = kf.inv_depth.reshape(-1).numpy() / np.where(valid, rep.z[0].numpy(), 1.0)
+        u = np.rint(coords[:, 0]).astype(np.int64)
+        v = np.rint(coords[:, 1]).astype(np.int64)
+        keep = valid & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+        if kf.keep is not None:
+            keep &= kf.keep.reshape(-1).numpy()
+        out = np.full(h * w, -np.inf)
+        np.maximum.at(out, v[keep] * w + u[keep], inv_new[keep])  # nearest point wins
+        out[~np.isfinite(out)] = np.nan
+        return out.reshape(h, w)
+
     def window_edges(self) -> list[tuple[int, int]]:
         """Index pairs (a, b) into the window, both directions, |a - b| <= edge_radius."""
         return list(window_pairs(len(self._window), self.config.edge_radius))
@@ -262,6 +310,8 @@ class VOEngine:
         warm = self.config.warmup_keyframes
         if n_kf < (2 if self.config.optimise_during_warmup else warm):
             return  # the initial graph is optimised once it has enough keyframes
+        if n_kf == 2 and self.config.two_view_init:
+            self._initialise_two_view()
         rounds = self.config.flow_rounds
         if n_kf == warm:
             rounds = max(rounds, self.config.warmup_iterations // self.config.ba_iterations)
@@ -280,6 +330,32 @@ class VOEngine:
         if n_kf == warm:
             self._retrack_warmup_frames()
         self.depth.after_keyframe(self)
+
+    def _initialise_two_view(self) -> None:
+        """Place the second keyframe by the essential matrix of its edge from the first and
+        triangulate the first keyframe's depths (:mod:`.two_view`); degenerate: unchanged."""
+        first, second = self._window
+        poses = torch.stack([first.cam_from_world, second.cam_from_world])
+        rho = torch.stack([first.inv_depth, second.inv_depth])
+        edge = self.measure_edge(first.grey, second.grey, poses, rho, torch.tensor([0]), torch.tensor([1]),
+                                 (first.frame_index, second.frame_index))
+        weight = edge.weight[:, 0].numpy()
+        if first.keep is not None:
+            weight = weight * first.keep.reshape(-1).numpy()
+        grid = pixel_grid(*self.grid_shape).reshape(-1, 2).numpy()
+        init = initialise_two_view(grid, edge.target.numpy(), weight, self._grid_intrinsics,
+                                   first.inv_depth.reshape(-1).numpy(), self.config.two_view)
+        if init is None:
+            logger.info("two-view initialisation degenerate at keyframe %d; BA from the tracked pose",
+                        second.frame_index)
+            return
+        second.cam_from_world = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
+        triangulated = init.inv_depth
+        fill = float(np.median(triangulated[np.isfinite(triangulated)]))
+        rho0 = np.where(np.isfinite(triangulated), triangulated, fill).reshape(self.grid_shape)
+        lo, hi = self.config.ba.min_inv_depth, self.config.ba.max_inv_depth
+        first.inv_depth = torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
+        second.inv_depth = torch.full_like(first.inv_depth, fill)
 
     def _retrack_warmup_frames(self) -> None:
         """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""
@@ -395,8 +471,8 @@ class VOEngine:
             raise TrackingLost(f"only {fraction:.1%} confident correspondences on the {what}")
 
     def _check_finite(self, poses: torch.Tensor, residual_px: float) -> None:
-        if not torch.isfinite(poses).all():
-            raise TrackingLost("bundle adjustment produced non-finite poses")
+        if not torch.isfinite(poses).all() or float(poses[..., :3, 3].abs().max()) > 1e6:
+            raise TrackingLost("bundle adjustment produced non-finite or runaway poses")
         if not np.isfinite(residual_px) or residual_px > self.config.max_residual_px:
             raise TrackingLost(f"bundle adjustment diverged (residual {residual_px:.2f} px on the grid)")
 
@@ -415,7 +491,9 @@ class VOEngine:
                 valid.append(False)
                 continue
             cam_from_world = cam_from_kf @ final[kf_index]
-            last = np.linalg.inv(cam_from_world)
+            last = np.eye(4)
+            last[:3, :3] = cam_from_world[:3, :3].T
+            last[:3, 3] = -cam_from_world[:3, :3].T @ cam_from_world[:3, 3]
             poses.append(last)
             valid.append(True)
         return np.stack(poses), np.asarray(valid, bool)

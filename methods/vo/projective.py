@@ -33,6 +33,7 @@ class Reprojection:
 
     coords: torch.Tensor  # (E, P, 2) projected pixel coordinates in j
     valid: torch.Tensor  # (E, P) bool: in front of camera j
+    z: torch.Tensor  # (E, P) z' = rho_i Z_j: the point's depth in j over its depth in i
     jac_i: torch.Tensor | None = None  # (E, P, 2, 6) d coords / d xi_i (left perturbation)
     jac_j: torch.Tensor | None = None  # (E, P, 2, 6)
     jac_rho: torch.Tensor | None = None  # (E, P, 2)
@@ -71,7 +72,7 @@ def reproject(
     v = fy * Xp[..., 1] / z_safe + cy
     coords = torch.stack([u, v], -1)
     if not jacobians:
-        return Reprojection(coords, valid)
+        return Reprojection(coords, valid, z)
     # Closed-form d(u, v)/d xi_j for a left perturbation of G_j, xi = (v, w):
     # dX'/dv = rho I and dX'/dw = -hat(X'), chained with the pinhole derivative.
     x, y = Xp[..., 0] / z_safe, Xp[..., 1] / z_safe  # normalised coordinates in j
@@ -91,4 +92,4 @@ def reproject(
     jac_rho = torch.stack(
         [fx * inv_z * (t[:, None, 0] - x * t[:, None, 2]), fy * inv_z * (t[:, None, 1] - y * t[:, None, 2])], -1
     )  # (E, P, 2)
-    return Reprojection(coords, valid, jac_i, jac_j, jac_rho)
+    return Reprojection(coords, valid, z, jac_i, jac_j, jac_rho)
