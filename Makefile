@@ -4,7 +4,7 @@ PY := .venv/bin/python
 STAMP := .venv/.installed
 
 .PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
-	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo clean-venv
+	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder clean-venv
 
 setup: $(STAMP)
 
@@ -147,6 +147,12 @@ regress: $(STAMP)
 
 regress-update: $(STAMP)
 	$(PY) -m harness regress --update --baseline configs/regress/baseline.yaml --jobs 2
+
+# The VO engine's correctness ladder: DROID-VO with exact ORACLE flow, noisy ORACLE flow and
+# DIS beside constant_velocity on all eleven bench sequences: reports/bench/ladder.md (~40 min).
+bench-ladder: $(STAMP)
+	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
+	OMP_NUM_THREADS=1 $(PY) -m romeo_harness.bench.ladder --out reports/bench/ladder.md
 
 # `python -m harness evaluate` against evo's three commands as fresh processes (and both in
 # one process), on a generated 100k-pose pair and KITTI 00: reports/bench/metrics.md (~4 min).

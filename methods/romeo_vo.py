@@ -61,7 +61,10 @@ class RomeoVO(VOMethod):
     @dataclass(frozen=True)
     class Config:
         flow: FlowConfig = field(default_factory=FlowConfig)
-        engine: EngineConfig = field(default_factory=EngineConfig)
+        # No two-view initialisation: the first keyframe starts at its metric prior depth, so
+        # BA from the tracked pose starts near the truth, and the triangulated depths the
+        # two-view step writes would replace the prior that sets RoMeO's scale.
+        engine: EngineConfig = field(default_factory=lambda: EngineConfig(two_view_init=False))
         mono: MonoDepthConfig = field(default_factory=MonoDepthConfig)  # DPT-Hybrid
         oracle_fallback: bool = True  # no mono weights: the ORACLE prior where GT depth exists
         mvs: MVSConfig = field(default_factory=MVSConfig)

@@ -206,11 +206,19 @@ class VOEngine:
             return
         kf = self._window[-1]
         pose, mean_flow = self._track_against(kf, frame_index, grey)
+        initial = None
+        if mean_flow >= self.config.keyframe_min_flow_px and self._n_keyframes == 1 and self.config.two_view_init:
+            initial = self._two_view(kf, frame_index, grey, pose)
+            if initial is None:
+                mean_flow = 0.0  # not enough baseline yet: wait for a later frame
         if mean_flow < self.config.keyframe_min_flow_px:
             if self._n_keyframes < self.config.warmup_keyframes:
                 self._warmup_frames.append((len(self.frame_refs), frame_index, grey))
             self._store_relative(frame_index, kf, pose)
             return
+        if initial is not None:
+            pose, first_inv_depth = initial
+            kf.inv_depth = first_inv_depth
         self._add_keyframe(frame_index, grey, pose)
         self._optimise_new_keyframe()
 
@@ -310,8 +318,6 @@ class VOEngine:
         warm = self.config.warmup_keyframes
         if n_kf < (2 if self.config.optimise_during_warmup else warm):
             return  # the initial graph is optimised once it has enough keyframes
-        if n_kf == 2 and self.config.two_view_init:
-            self._initialise_two_view()
         rounds = self.config.flow_rounds
         if n_kf == warm:
             rounds = max(rounds, self.config.warmup_iterations // self.config.ba_iterations)
@@ -331,14 +337,16 @@ class VOEngine:
             self._retrack_warmup_frames()
         self.depth.after_keyframe(self)
 
-    def _initialise_two_view(self) -> None:
-        """Place the second keyframe by the essential matrix of its edge from the first and
-        triangulate the first keyframe's depths (:mod:`.two_view`); degenerate: unchanged."""
-        first, second = self._window
-        poses = torch.stack([first.cam_from_world, second.cam_from_world])
-        rho = torch.stack([first.inv_depth, second.inv_depth])
-        edge = self.measure_edge(first.grey, second.grey, poses, rho, torch.tensor([0]), torch.tensor([1]),
-                                 (first.frame_index, second.frame_index))
+    def _two_view(self, first: _Keyframe, frame_index: int, grey: np.ndarray,
+                  pose: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
+        """The second keyframe's pose from the essential matrix of its edge from the first,
+        and the first keyframe's triangulated inverse depths (:mod:`.two_view`); None while
+        the baseline is too short to tell the translation's direction (then the engine
+        waits for a later frame instead of starting BA where it has wrong minima)."""
+        poses = torch.stack([first.cam_from_world, pose])
+        rho = torch.stack([first.inv_depth, first.inv_depth])
+        edge = self.measure_edge(first.grey, grey, poses, rho, torch.tensor([0]), torch.tensor([1]),
+                                 (first.frame_index, frame_index))
         weight = edge.weight[:, 0].numpy()
         if first.keep is not None:
             weight = weight * first.keep.reshape(-1).numpy()
@@ -346,16 +354,14 @@ class VOEngine:
         init = initialise_two_view(grid, edge.target.numpy(), weight, self._grid_intrinsics,
                                    first.inv_depth.reshape(-1).numpy(), self.config.two_view)
         if init is None:
-            logger.info("two-view initialisation degenerate at keyframe %d; BA from the tracked pose",
-                        second.frame_index)
-            return
-        second.cam_from_world = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
+            logger.debug("two-view initialisation degenerate at frame %d; waiting", frame_index)
+            return None
         triangulated = init.inv_depth
         fill = float(np.median(triangulated[np.isfinite(triangulated)]))
         rho0 = np.where(np.isfinite(triangulated), triangulated, fill).reshape(self.grid_shape)
         lo, hi = self.config.ba.min_inv_depth, self.config.ba.max_inv_depth
-        first.inv_depth = torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
-        second.inv_depth = torch.full_like(first.inv_depth, fill)
+        second_pose = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
+        return second_pose, torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
 
     def _retrack_warmup_frames(self) -> None:
         """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""

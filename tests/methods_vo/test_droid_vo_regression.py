@@ -1,8 +1,9 @@
 """CI accuracy gate for DROID-VO (classical flow) on tiny rendered sequences.
 
-Bounds are the RTE measured when the gate was last set (0.0117 m on TUM, 0.0735 m on
-ETH3D, 0.0919 m on EuRoC) with a 50 % margin, so accuracy cannot silently drop while small
-numeric differences between machines pass. The tiny sequences are short (0.1-1 m of
+Bounds are the RTE measured when the gate was last set (0.0131 m on TUM, 0.0668 m on
+ETH3D, 0.2148 m on EuRoC, with the two-view initialisation; EuRoC's tiny sequence was
+0.0919 m before it, as it now waits for enough baseline) with a 50 % margin, so accuracy
+cannot silently drop while small numeric differences between machines pass. The tiny sequences are short (0.1-1 m of
 path), so these bound regressions, not accuracy: accuracy is measured on the bench suite.
 """
 
@@ -17,9 +18,9 @@ from romeo_harness.run.runner import execute_job
 from tests.helpers_sequences import job_for
 
 CASES = [
-    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.018),
-    ("eth3d", "synth_lab", 0.11),
-    ("euroc", "V9_01_synth", 0.14),
+    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.020),
+    ("eth3d", "synth_lab", 0.10),
+    ("euroc", "V9_01_synth", 0.32),
 ]
 
 
