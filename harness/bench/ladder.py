@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import platform
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,8 +31,11 @@ import numpy as np
 from romeo_harness.core.alignment import umeyama
 from romeo_harness.core.association import associate
 from romeo_harness.core.files import atomic_write_text
+from romeo_harness.core.metrics import accumulated_distances_m, rte
 from romeo_harness.core.trajectory import Trajectory
+from romeo_harness.methods.base import SequenceInfo
 from romeo_harness.run.config_files import deep_merge
+from romeo_harness.run.frame_loop import FrameTimer, run_method
 from romeo_harness.run.job import build_method, dataset_class, dataset_key, resolve_method_conf
 
 RUNGS: dict[str, tuple[str, dict[str, Any], float, float]] = {
@@ -70,12 +74,10 @@ def scale_drift(ref: np.ndarray, est: np.ndarray) -> float:
 def score(gt: Trajectory, est: Trajectory) -> tuple[float, float, float, float]:
     """(path m, RTE m, RTE % of path, scale drift %) over the valid matched poses."""
     assoc = associate(ref=gt, est=est, max_dt_s=0.01)
-    ref, est_p = assoc.ref.positions_m, assoc.est.positions_m
-    fit = umeyama(est_p, ref, with_scale=True)
-    aligned = fit.scale * est_p @ fit.rotation.T + fit.translation
-    rte = float(np.sqrt(np.mean(np.sum((aligned - ref) ** 2, axis=1))))
-    path = float(np.sum(np.linalg.norm(np.diff(ref, axis=0), axis=1)))
-    return path, rte, 100 * rte / path, 100 * scale_drift(ref, est_p)
+    ref = assoc.ref.positions_m
+    rte_m = rte(assoc).stats.rmse
+    path = float(accumulated_distances_m(ref)[-1])
+    return path, rte_m, 100 * rte_m / path, 100 * scale_drift(ref, assoc.est.positions_m)
 
 
 def bench_sequences(suite_root: Path) -> list[tuple[str, Path, str]]:
@@ -90,29 +92,23 @@ def bench_sequences(suite_root: Path) -> list[tuple[str, Path, str]]:
 
 def run_one(method: str, conf: dict, dataset: str, root: Path, sequence: str,
             max_frames: int | None = None) -> Score:
-    """Run a method on one sequence in this process and score it against GT."""
-    from romeo_harness.methods.base import SequenceInfo
-
+    """Run a method on one sequence in this process (the runner's frame loop, without a
+    record) and score its valid poses against GT."""
     options = {"max_frames": max_frames} if max_frames else {}
     seq = dataset_class(dataset)(root, **options).load(sequence)
     vo = build_method(method, resolve_method_conf(method, conf))
-    import tempfile
-
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as work:
         info = SequenceInfo(dataset=dataset_key(dataset), name=sequence, n_frames=len(seq),
                             environment=seq.environment, trial=0, work_dir=Path(work),
                             frame_paths=tuple(seq.frame_paths), gt=seq.gt if vo.uses_ground_truth else None)
-        vo.start(seq.camera, info)
-        for k in range(len(seq)):
-            vo.track(seq.load_frame(k))
-        estimate = vo.finish()
+        estimate = run_method(vo, seq, info, FrameTimer())
     seconds = time.perf_counter() - started
-    traj = estimate.trajectory
-    valid = traj.subset(np.flatnonzero(traj.valid)) if traj.valid is not None else traj
-    path, rte, rte_pct, drift = score(seq.gt, valid)
+    if estimate.trajectory is None:
+        raise RuntimeError(f"{method} on {dataset}/{sequence}: {estimate.status.message}")
+    path, rte_m, rte_pct, drift = score(seq.gt, estimate.trajectory)
     return Score(dataset, sequence, estimate.status.state, estimate.status.lost_at_frame,
-                 path, rte, rte_pct, drift, seconds)
+                 path, rte_m, rte_pct, drift, seconds)
 
 
 def main() -> None:

@@ -34,6 +34,7 @@ import numpy as np
 import torch
 
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.geometry import invert_se3
 from romeo_harness.methods.vo.ba import BAConfig, bundle_adjust
 from romeo_harness.methods.vo.depth_source import ConstantDepth, DepthSource
 from romeo_harness.methods.vo.flow import FlowModel, to_grey
@@ -66,9 +67,6 @@ class EngineConfig:
     refresh_old_edges: bool = False  # re-run the flow model on edges of older keyframes
     flow_converged_px: float = 0.3  # mean residual flow below which later rounds reuse targets
     keep_keyframes: bool = False  # SLAM: archive keyframes leaving the window (memory grows)
-    # A new frame starts at the last motion repeated instead of at rest. Off: with it the
-    # ORACLE rung breaks on the KITTI-like sequences near frame 30 (cause not yet found).
-    constant_velocity: bool = False
     two_view_init: bool = True  # the second keyframe's pose from the essential matrix
     two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
     ba: BAConfig = field(default_factory=BAConfig)
@@ -206,12 +204,12 @@ class VOEngine:
             return
         kf = self._window[-1]
         pose, mean_flow = self._track_against(kf, frame_index, grey)
+        is_keyframe = mean_flow >= self.config.keyframe_min_flow_px
         initial = None
-        if mean_flow >= self.config.keyframe_min_flow_px and self._n_keyframes == 1 and self.config.two_view_init:
+        if is_keyframe and self._n_keyframes == 1 and self.config.two_view_init:
             initial = self._two_view(kf, frame_index, grey, pose)
-            if initial is None:
-                mean_flow = 0.0  # not enough baseline yet: wait for a later frame
-        if mean_flow < self.config.keyframe_min_flow_px:
+            is_keyframe = initial is not None  # not enough baseline yet: wait for a later frame
+        if not is_keyframe:
             if self._n_keyframes < self.config.warmup_keyframes:
                 self._warmup_frames.append((len(self.frame_refs), frame_index, grey))
             self._store_relative(frame_index, kf, pose)
@@ -226,7 +224,7 @@ class VOEngine:
                        start: torch.Tensor | None = None) -> tuple[torch.Tensor, float]:
         """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
         if start is None:
-            start = self._predicted_pose()
+            start = self._last_pose.clone()  # identity motion from the previous frame
         poses = torch.stack([kf.cam_from_world, start])
         rho = torch.stack([kf.inv_depth, kf.inv_depth])
         ii, jj = torch.tensor([0]), torch.tensor([1])
@@ -245,26 +243,6 @@ class VOEngine:
         self._check_finite(pose, result.residual_px)
         self._last_pose = pose
         return pose, mean_flow
-
-    def _current_pose(self, position: int) -> torch.Tensor | None:
-        """cam_from_world of tracked frame ``position`` with its keyframe's current pose."""
-        kf_index, cam_from_kf = self.frame_refs[position]
-        kf = next((k for k in self._window if k.frame_index == kf_index), None)
-        if kf is not None:
-            return torch.as_tensor(cam_from_kf) @ kf.cam_from_world
-        if kf_index in self.keyframe_poses:
-            return torch.as_tensor(cam_from_kf @ self.keyframe_poses[kf_index])
-        return None
-
-    def _predicted_pose(self) -> torch.Tensor:
-        """The new frame's starting pose: the last two frames' motion repeated (constant
-        velocity, with their poses as refined since), else the last frame's pose."""
-        if not self.config.constant_velocity or len(self.frame_refs) < 2:
-            return self._last_pose.clone()
-        last, previous = self._current_pose(-1), self._current_pose(-2)
-        if last is None or previous is None:
-            return self._last_pose.clone()
-        return last @ se3_inverse(previous) @ last
 
     def _store_relative(self, frame_index: int, kf: _Keyframe, cam_from_world: torch.Tensor) -> None:
         cam_from_kf = cam_from_world @ se3_inverse(kf.cam_from_world)
@@ -496,10 +474,7 @@ class VOEngine:
                 poses.append(last)
                 valid.append(False)
                 continue
-            cam_from_world = cam_from_kf @ final[kf_index]
-            last = np.eye(4)
-            last[:3, :3] = cam_from_world[:3, :3].T
-            last[:3, 3] = -cam_from_world[:3, :3].T @ cam_from_world[:3, 3]
+            last = invert_se3(cam_from_kf @ final[kf_index])
             poses.append(last)
             valid.append(True)
         return np.stack(poses), np.asarray(valid, bool)

@@ -28,8 +28,15 @@ class GroundTruthCorrespondences:
                  depth_m: dict[int, np.ndarray], height: int, width: int) -> None:
         self.camera, self.gt, self.stamps_s, self.depth_m = camera, gt, stamps_s, depth_m
         self.height, self.width = height, width
+        self._rays_by_factor: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def _rays(self, factor: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_grid_rays`, computed once per grid factor (every edge asks for them)."""
+        if factor not in self._rays_by_factor:
+            self._rays_by_factor[factor] = self._grid_rays(factor)
+        return self._rays_by_factor[factor]
+
+    def _grid_rays(self, factor: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Rays through the centres of a 1/factor grid's pixels (fine coordinate
         factor (u + 0.5) - 0.5), and the fine pixel rows/columns whose depth they take."""
         h, w = self.height // factor, self.width // factor
@@ -46,7 +53,7 @@ class GroundTruthCorrespondences:
         (of the 1/factor grid: a ray through a block centre takes the depth of the fine
         pixel nearest that centre, so target and ray are one 3D point) and the visibility."""
         rays, rows, cols = self._rays(factor)
-        depth_i = self.depth_m[i][: self.height, : self.width].astype(np.float64)[rows, cols]
+        depth_i = self.depth_m[i][rows, cols].astype(np.float64)
         stamps = np.array([self.stamps_s[i], self.stamps_s[j]])
         order = np.argsort(stamps)  # edges run both ways in time; interpolation wants order
         poses = interpolate_poses(self.gt, stamps[order]).world_from_cam[np.argsort(order)]

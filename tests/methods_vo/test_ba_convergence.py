@@ -39,14 +39,7 @@ PARALLAX_PX = 0.5  # a pixel has parallax if its true point and its point at inf
 RESIDUAL_TOL = 1e-6
 
 
-@pytest.fixture(autouse=True)
-def float64_by_default():
-    """The tolerances are float64 ones; restored after each test so other modules (float32
-    networks) are unaffected by test order."""
-    previous = torch.get_default_dtype()
-    torch.set_default_dtype(torch.float64)
-    yield
-    torch.set_default_dtype(previous)
+pytestmark = pytest.mark.usefixtures("float64_by_default")
 
 
 @pytest.fixture(autouse=True)

@@ -9,15 +9,7 @@ from romeo_harness.methods.vo.ba import BAConfig, bundle_adjust
 from romeo_harness.methods.vo.lie import se3_exp, se3_inverse, se3_log, so3_exp, so3_log
 from romeo_harness.methods.vo.projective import reproject
 
-
-@pytest.fixture(autouse=True)
-def float64_by_default():
-    """These checks run in float64; restored after each test so other modules (float32
-    networks) are unaffected by test order."""
-    previous = torch.get_default_dtype()
-    torch.set_default_dtype(torch.float64)
-    yield
-    torch.set_default_dtype(previous)
+pytestmark = pytest.mark.usefixtures("float64_by_default")
 
 
 def _random_poses(gen, n, scale=0.3):
