@@ -23,7 +23,8 @@ from romeo_harness.methods.vo.projective import reproject
 class BAConfig:
     """Solver settings; the defaults suit 1/8-resolution grids with residuals in pixels."""
 
-    huber_px: float = 2.0  # robust kernel width on the flow residual
+    kernel_px: float = 0.25  # robust kernel width on the flow residual (grid pixels) ...
+    kernel: str = "cauchy"  # ... of this kernel: cauchy (redescending) or huber (convex)
     pose_damping: float = 1e-4  # LM: added to the pose diagonal, absolute ...
     pose_damping_rel: float = 0.0  # ... and relative to it
     depth_damping: float = 1e-4  # added to C, keeps textureless pixels well posed
@@ -49,8 +50,16 @@ class BAResult:
     n_valid: int  # residual entries with weight > 0 in the last iteration
 
 
-def _huber_weight(residual: torch.Tensor, delta: float) -> torch.Tensor:
+KERNELS = ("huber", "cauchy")
+
+
+def _robust_weight(residual: torch.Tensor, delta: float, kernel: str) -> torch.Tensor:
+    """IRLS weight per residual vector (E, P, 1). Huber bounds an outlier's pull but keeps
+    it (ten per cent of matches 15 px off still bias the fit); Cauchy lets it fade as
+    1/r^2, which is what uncertified matches need."""
     norm = torch.linalg.norm(residual, dim=-1, keepdim=True)
+    if kernel == "cauchy":
+        return 1.0 / (1.0 + (norm / delta) ** 2)
     return torch.where(norm <= delta, torch.ones_like(norm), delta / norm.clamp_min(1e-12))
 
 
@@ -78,6 +87,8 @@ def bundle_adjust(
         fixed: (N,) bool, poses held constant (the gauge).
         update_depth: False = pose-only BA (non-keyframes, depths held fixed).
     """
+    if config.kernel not in KERNELS:
+        raise ValueError(f"BA kernel must be one of {KERNELS}, got {config.kernel!r}")
     poses, rho = cam_from_world.clone(), inv_depth.clone()
     n, h, w = rho.shape
     p = h * w
@@ -86,13 +97,13 @@ def bundle_adjust(
     for _ in range(iterations):
         rep = reproject(poses, rho, intrinsics, ii, jj, jacobians=True)
         r = target - rep.coords  # (E, P, 2)
-        wgt = weight * rep.valid[..., None] * _huber_weight(r, config.huber_px)
+        wgt = weight * rep.valid[..., None] * _robust_weight(r, config.kernel_px, config.kernel)
         n_valid = int((wgt > 0).sum())
         residual_px = float(torch.sqrt((wgt * r * r).sum() / wgt.sum().clamp_min(1e-12)))
         if free.numel() == 0 and not update_depth:
             break
         system = _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth)
-        cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.huber_px)
+        cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.kernel_px, config.kernel)
         # Levenberg-Marquardt: a step that raises the robust cost is refused and retried
         # with ten times the damping, so an iteration never makes the state worse (plain
         # Gauss-Newton overshoots along the window's weakly fixed scale and oscillates).
@@ -103,7 +114,7 @@ def bundle_adjust(
                 break
             new_rep = reproject(new_poses, new_rho, intrinsics, ii, jj)
             new_cost = _robust_cost(target - new_rep.coords, weight * new_rep.valid[..., None], new_rho,
-                                    depth_prior, config.huber_px)
+                                    depth_prior, config.kernel_px, config.kernel)
             if new_cost <= cost:
                 break
             damping *= 10.0
@@ -197,11 +208,14 @@ def _orthonormalised(poses: torch.Tensor) -> torch.Tensor:
     return out
 
 
-def _robust_cost(r, weight, rho, depth_prior, delta: float) -> float:
-    """sum of conf * Huber(|r|) (quadratic below ``delta``) plus the depth prior term."""
+def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str) -> float:
+    """sum of conf * kernel(|r|) (both ~ |r|^2 below the width) plus the depth prior term."""
     norm = torch.linalg.norm(r, dim=-1)
-    huber = torch.where(norm <= delta, norm * norm, 2 * delta * norm - delta * delta)
-    cost = float((weight[..., 0] * huber).sum())
+    if kernel == "cauchy":
+        rho_r = delta * delta * torch.log1p((norm / delta) ** 2)
+    else:
+        rho_r = torch.where(norm <= delta, norm * norm, 2 * delta * norm - delta * delta)
+    cost = float((weight[..., 0] * rho_r).sum())
     if depth_prior is not None:
         cost += float((depth_prior.weight * (depth_prior.depth - 1.0 / rho) ** 2).sum())
     return cost

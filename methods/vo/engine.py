@@ -60,6 +60,7 @@ class EngineConfig:
     ba_iterations: int = 2  # ... each followed by this many Gauss-Newton iterations
     pose_only_iterations: int = 4  # non-keyframes
     keyframe_min_flow_px: float = 8.0  # motion filter: mean flow at working resolution
+    motion_model: str = "constant_velocity"  # a new frame's starting pose: or "identity"
     init_inv_depth: float = 1.0  # constant initial inverse depth (DROID-VO: no prior)
     min_confidence: float = 0.5  # a correspondence counts as confident above this
     min_confident_fraction: float = 0.05  # fewer confident pixels on the newest edges: lost
@@ -96,6 +97,8 @@ class VOEngine:
 
     def __init__(self, camera: Camera, flow: FlowModel, config: EngineConfig = EngineConfig(),
                  depth: DepthSource | None = None) -> None:
+        if config.motion_model not in ("constant_velocity", "identity"):
+            raise ValueError(f"motion_model must be constant_velocity or identity, got {config.motion_model!r}")
         self.config = config
         self.flow = flow
         self.depth = depth or ConstantDepth(config.init_inv_depth)
@@ -224,16 +227,12 @@ class VOEngine:
                        start: torch.Tensor | None = None) -> tuple[torch.Tensor, float]:
         """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
         if start is None:
-            start = self._last_pose.clone()  # identity motion from the previous frame
+            start = self._predicted_pose()
         poses = torch.stack([kf.cam_from_world, start])
         rho = torch.stack([kf.inv_depth, kf.inv_depth])
         ii, jj = torch.tensor([0]), torch.tensor([1])
         edge = self.measure_edge(grey_i=kf.grey, grey_j=grey, poses=poses, rho=rho, ii=ii, jj=jj,
                              edge_frames=(kf.frame_index, frame_index))
-        grid = pixel_grid(*self.grid_shape).reshape(-1, 2)
-        moved = torch.linalg.norm(edge.target - grid, dim=-1)
-        w = edge.weight[:, 0]
-        mean_flow = float((moved * w).sum() / w.sum().clamp_min(1e-9)) * self.config.grid_factor
         self._check_confident(edge.weight, "frame-to-keyframe edge")
         weight = edge.weight if kf.keep is None else edge.weight * kf.keep.reshape(-1, 1).double()
         result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, edge.target[None], weight[None],
@@ -242,7 +241,44 @@ class VOEngine:
         pose = result.cam_from_world[1]
         self._check_finite(pose, result.residual_px)
         self._last_pose = pose
-        return pose, mean_flow
+        return pose, self._induced_mean_flow(kf, pose, weight[:, 0])
+
+    def _induced_mean_flow(self, kf: _Keyframe, pose: torch.Tensor, weight: torch.Tensor) -> float:
+        """Mean flow (working-resolution px) that the fitted ``pose`` induces on ``kf``'s
+        pixels: the motion filter's measure. The raw targets would count their outliers
+        (one wrong match in ten, 15 px off, alone crosses an 8 px threshold); the robustly
+        fitted pose does not."""
+        rep = reproject(torch.stack([kf.cam_from_world, pose]), kf.inv_depth[None], self.intrinsics,
+                        torch.tensor([0]), torch.tensor([1]))
+        grid = pixel_grid(*self.grid_shape).reshape(-1, 2)
+        moved = torch.linalg.norm(rep.coords[0] - grid, dim=-1)
+        w = weight * rep.valid[0]
+        return float((moved * w).sum() / w.sum().clamp_min(1e-9)) * self.config.grid_factor
+
+    def _frame_pose(self, position: int) -> torch.Tensor | None:
+        """cam_from_world of tracked frame ``position`` with the keyframes as they stand."""
+        kf_index, cam_from_kf = self.frame_refs[position]
+        if kf_index < 0:
+            return None
+        held = {kf.frame_index: kf.cam_from_world for kf in self._window}
+        kf_pose = held.get(kf_index)
+        if kf_pose is None:
+            kf_pose = torch.as_tensor(self.keyframe_poses[kf_index])
+        return torch.as_tensor(cam_from_kf) @ kf_pose
+
+    def _predicted_pose(self) -> torch.Tensor:
+        """The new frame's starting pose: the last frame's, moved once more by the last
+        frame-to-frame motion (``constant_velocity``, both from the current estimates, so
+        a keyframe's refinement carries over), or not moved (``identity``). A classical
+        flow refines the motion this pose induces; started from no motion it must find
+        the whole displacement itself, which fails at driving speeds."""
+        last = self._last_pose.clone()
+        if self.config.motion_model == "identity" or len(self.frame_refs) < 2:
+            return last
+        before, latest = self._frame_pose(len(self.frame_refs) - 2), self._frame_pose(len(self.frame_refs) - 1)
+        if before is None or latest is None:
+            return last
+        return latest @ se3_inverse(before) @ latest
 
     def _store_relative(self, frame_index: int, kf: _Keyframe, cam_from_world: torch.Tensor) -> None:
         cam_from_kf = cam_from_world @ se3_inverse(kf.cam_from_world)
@@ -344,13 +380,17 @@ class VOEngine:
     def _retrack_warmup_frames(self) -> None:
         """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""
         by_index = {kf.frame_index: kf for kf in self._window}
+        previous: tuple[int, torch.Tensor] | None = None  # (keyframe, pose) of the last frame
         for position, frame_index, grey in self._warmup_frames:
-            kf_index, cam_from_kf = self.frame_refs[position]
+            kf_index, _ = self.frame_refs[position]
             kf = by_index.get(kf_index)
             if kf is None:
                 continue
-            start = torch.as_tensor(cam_from_kf) @ kf.cam_from_world
-            pose, _ = self._track_against(kf, frame_index, grey, start=start)
+            # Start as live tracking does, from the previous frame (or the keyframe): the
+            # stored relative pose has the scale from before the warm-up BA, which moves it.
+            start = previous[1] if previous is not None and previous[0] == kf_index else kf.cam_from_world
+            pose, _ = self._track_against(kf, frame_index, grey, start=start.clone())
+            previous = (kf_index, pose)
             self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
         self._warmup_frames = []
         self._last_pose = self._window[-1].cam_from_world

@@ -135,6 +135,12 @@ class DisFlow(FlowModel):
         )
         return FlowPrediction(target.astype(np.float32), (conf * inside).astype(np.float32))
 
+    def predict_grid(self, image_i, image_j, induced_px, edge, factor):
+        """The dense answer read at the grid's own pixel centres, not averaged over blocks:
+        a block mean mixes two surfaces at every depth edge, a bias the BA turns into
+        scale drift."""
+        return sample_at_grid(self.predict(image_i, image_j, induced_px, edge), factor)
+
 
 @dataclass(frozen=True)
 class OracleFlowConfig:
@@ -196,3 +202,15 @@ def pool_to_grid(prediction: FlowPrediction, factor: int = 8) -> tuple[np.ndarra
     weight = conf.sum(axis=(1, 3))
     mean = (tgt * conf[..., None]).sum(axis=(1, 3)) / np.maximum(weight, 1e-9)[..., None]
     return (mean + 0.5) / factor - 0.5, conf.mean(axis=(1, 3))
+
+
+def sample_at_grid(prediction: FlowPrediction, factor: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Full-resolution targets and confidences read (bilinearly) at the centres of the
+    1/``factor`` grid's pixels, fine coordinate factor (u + 0.5) - 0.5; targets in grid
+    coordinates, like :func:`pool_to_grid`."""
+    h, w = prediction.confidence.shape
+    hc, wc = h // factor, w // factor
+    centres = factor * (np.stack(np.meshgrid(np.arange(wc), np.arange(hc)), -1) + 0.5) - 0.5
+    target = _sample(prediction.target_px.astype(np.float32), centres)
+    conf = _sample(prediction.confidence.astype(np.float32), centres)
+    return (target.astype(np.float64) + 0.5) / factor - 0.5, conf

@@ -181,3 +181,44 @@ def test_ba_recovers_truth_from_perturbed_start(kind, seed):
     assert result.residual_px < RESIDUAL_TOL, f"residual {result.residual_px:.2e} px"
     # At the truth every supplied correspondence is in front of its camera and used.
     assert result.n_valid == int((pr["weight"] > 0).sum())
+
+
+OUTLIER_FRACTION = 0.1
+
+
+def _with_outliers(pr, seed: int):
+    """The problem with one target in ten replaced by a uniformly random grid pixel, as a
+    flow model's gross mismatches (and the noisy ORACLE rung) are."""
+    gen = torch.Generator().manual_seed(1000 + seed)
+    target = pr["target"].clone()
+    wrong = torch.rand(target.shape[:2], generator=gen) < OUTLIER_FRACTION
+    random_px = torch.rand(int(wrong.sum()), 2, generator=gen) * torch.tensor([GRID_W - 1, GRID_H - 1])
+    target[wrong] = random_px.to(target.dtype)
+    return {**pr, "target": target}, wrong
+
+
+@pytest.mark.parametrize("kind", ["forward", "sideways"])
+def test_cauchy_kernel_rejects_gross_outliers_where_huber_is_pulled(kind):
+    """Ten per cent gross outliers (everything else exact): the default redescending kernel
+    (Cauchy, 0.25 grid px) lets them fade as 1/r^2 and lands within 3e-3 of the true poses
+    (measured: 1.2e-3 forward, 1.7e-4 sideways; an outlier keeps a weight of about
+    (0.25 / r)^2, so not exactly 0); the Huber kernel (2 px, the former default) bounds each
+    outlier's pull but keeps it: measured 0.17 and 7e-3, 40-140x further off."""
+    pr, wrong = _with_outliers(_problem(kind, 0), 0)
+
+    def solve(config):
+        result = bundle_adjust(pr["start_poses"], pr["start_rho"], pr["K"], pr["ii"], pr["jj"],
+                               pr["target"], pr["weight"], pr["fixed"], iterations=ITERATIONS, config=config)
+        return float((result.cam_from_world - pr["poses"]).abs().max())
+
+    cauchy = solve(BAConfig())
+    huber = solve(BAConfig(kernel="huber", kernel_px=2.0))
+    assert cauchy < 3e-3, f"Cauchy pose error {cauchy:.2e}"
+    assert huber > 10 * cauchy, f"Huber {huber:.2e} vs Cauchy {cauchy:.2e}"
+
+
+def test_unknown_kernel_is_refused():
+    pr = _problem("forward", 0)
+    with pytest.raises(ValueError, match="kernel must be one of"):
+        bundle_adjust(pr["start_poses"], pr["start_rho"], pr["K"], pr["ii"], pr["jj"], pr["target"],
+                      pr["weight"], pr["fixed"], iterations=1, config=BAConfig(kernel="tukey"))

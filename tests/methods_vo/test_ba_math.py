@@ -102,7 +102,7 @@ def test_schur_step_equals_dense_gauss_newton_step():
     weight = 0.5 + 0.5 * torch.rand(target.shape, generator=gen)
     fixed = torch.tensor([True, True, False])  # two fixed poses: scale is determined too
     # Plain Gauss-Newton: no damping and no Levenberg-Marquardt step refusal.
-    cfg = BAConfig(huber_px=1e9, pose_damping=0.0, pose_damping_rel=0.0, depth_damping=1e-9,
+    cfg = BAConfig(kernel_px=1e9, pose_damping=0.0, pose_damping_rel=0.0, depth_damping=1e-9,
                    lm_initial=0.0, lm_retries=0, min_inv_depth=-1e9, max_inv_depth=1e9)
     result = bundle_adjust(poses, rho, K, ii, jj, target, weight, fixed, iterations=1, config=cfg)
 

@@ -1,0 +1,75 @@
+"""How dense flow reaches the engine's 1/8 grid, and what the motion filter measures."""
+
+import numpy as np
+import pytest
+
+from romeo_harness.core.camera import Camera
+from romeo_harness.methods.vo import EngineConfig, VOEngine
+from romeo_harness.methods.vo.flow import FlowModel, FlowPrediction, pool_to_grid, sample_at_grid
+
+
+def _step_edge_prediction(edge_x: int = 13, jump_px: float = 16.0) -> FlowPrediction:
+    """A 32x16 field whose pixels left of ``edge_x`` stay and the rest move ``jump_px``
+    right: two surfaces meeting inside grid block 1 (fine x 8-15), after its centre 11.5."""
+    h, w = 16, 32
+    grid = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1).astype(np.float32)
+    target = grid.copy()
+    target[:, edge_x:, 0] += jump_px
+    return FlowPrediction(target, np.ones((h, w), np.float32))
+
+
+def test_sampling_at_grid_centres_keeps_a_depth_edge_that_pooling_mixes():
+    prediction = _step_edge_prediction()
+    sampled, conf = sample_at_grid(prediction, 8)
+    pooled, _ = pool_to_grid(prediction, 8)
+    # Grid pixel u sits at fine x = 8 (u + 0.5) - 0.5: its block's own motion, in grid units.
+    assert sampled.shape == (2, 4, 2) and np.allclose(conf, 1.0)
+    assert np.allclose(sampled[:, 1, 0], 1.0)  # block 1's centre is on the surface that stays
+    assert np.allclose(sampled[:, 2, 0], 2.0 + 16.0 / 8)  # block 2 moved 16 px = 2 grid px
+    assert abs(pooled[0, 1, 0] - 1.0) > 0.5  # the block mean is between the two surfaces
+
+
+class _ShiftWithOutliers(FlowModel):
+    """Every grid pixel moves ``shift`` grid px right, except a fraction replaced by random
+    grid pixels (gross mismatches); confidence 1 everywhere, as an uncertified matcher."""
+
+    name = "test-shift"
+
+    def __init__(self, shift: float, outlier_fraction: float) -> None:
+        self.shift, self.outlier_fraction = shift, outlier_fraction
+        self.rng = np.random.default_rng(0)
+
+    def predict(self, image_i, image_j, induced_px, edge):
+        raise NotImplementedError
+
+    def predict_grid(self, image_i, image_j, induced_px, edge, factor):
+        h, w = image_i.shape[0] // factor, image_i.shape[1] // factor
+        target = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1).astype(np.float64)
+        target[..., 0] += self.shift
+        wrong = self.rng.random((h, w)) < self.outlier_fraction
+        target[wrong] = self.rng.uniform([0, 0], [w - 1, h - 1], size=(int(wrong.sum()), 2))
+        return target, np.ones((h, w), np.float32)
+
+
+@pytest.mark.parametrize("shift_grid_px, outliers, keyframes", [
+    (0.5, 0.1, 1),  # 4 px of motion: below the 8 px filter, whatever the outliers say
+    (0.5, 0.0, 1),
+    (2.0, 0.0, 2),  # 16 px: a keyframe
+])
+def test_motion_filter_measures_the_fitted_motion_not_the_raw_targets(shift_grid_px, outliers, keyframes):
+    """One match in ten at a random pixel of a 40x30 grid is ~15 grid px off: the raw
+    targets' mean flow would be ~0.9 x 4 + 0.1 x 120 = 16 px, a keyframe at every frame.
+    The filter reads the flow the robustly fitted pose induces instead."""
+    camera = Camera.from_params(320, 240, 200.0, 200.0, 159.5, 119.5)
+    engine = VOEngine(camera, _ShiftWithOutliers(shift_grid_px, outliers), EngineConfig(two_view_init=False))
+    image = np.zeros((240, 320, 3), np.uint8)
+    engine.track(0, image)
+    engine.track(1, image)
+    assert engine.lost_at is None
+    assert engine.n_keyframes == keyframes
+
+
+def test_unknown_motion_model_is_refused():
+    camera = Camera.from_params(64, 48, 50.0, 50.0, 31.5, 23.5)
+    with pytest.raises(ValueError, match="motion_model"):
+        VOEngine(camera, _ShiftWithOutliers(0.0, 0.0), EngineConfig(motion_model="spline"))
