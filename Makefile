@@ -149,10 +149,10 @@ regress-update: $(STAMP)
 	$(PY) -m harness regress --update --baseline configs/regress/baseline.yaml --jobs 2
 
 # The VO engine's correctness ladder: DROID-VO with exact ORACLE flow, noisy ORACLE flow and
-# DIS beside constant_velocity on all eleven bench sequences: reports/bench/ladder.md (~40 min).
+# DIS beside constant_velocity on all eleven bench sequences, two at a time: reports/bench/ladder.md (~25 min).
 bench-ladder: $(STAMP)
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
-	OMP_NUM_THREADS=1 $(PY) -m romeo_harness.bench.ladder --out reports/bench/ladder.md
+	OMP_NUM_THREADS=1 $(PY) -m romeo_harness.bench.ladder --jobs 2 --out reports/bench/ladder.md
 
 # `python -m harness evaluate` against evo's three commands as fresh processes (and both in
 # one process), on a generated 100k-pose pair and KITTI 00: reports/bench/metrics.md (~4 min).

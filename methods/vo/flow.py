@@ -74,6 +74,12 @@ def _normalised_u8(image: np.ndarray) -> np.ndarray:
     return np.clip(128.0 + 48.0 * centred, 0, 255).astype(np.uint8)
 
 
+def _within(coords: np.ndarray, width: int, height: int, margin: float) -> np.ndarray:
+    """(H, W) bool: (H, W, 2) pixel coordinates at least ``margin`` inside the image."""
+    return ((coords[..., 0] >= margin) & (coords[..., 0] <= width - 1 - margin)
+            & (coords[..., 1] >= margin) & (coords[..., 1] <= height - 1 - margin))
+
+
 def _gradient_magnitude(image: np.ndarray) -> np.ndarray:
     gy, gx = np.gradient(cv2.GaussianBlur(image, (3, 3), 0))
     return np.hypot(gx, gy)
@@ -129,9 +135,13 @@ class DisFlow(FlowModel):
         texture_conf = texture**2 / (texture**2 + self.config.texture_tau**2)
         conf = np.exp(-((fb_error / self.config.fb_sigma_px) ** 2)) * texture_conf
         b = self.config.border_px
+        # Only where every step is read inside an image: the induced position in j (else
+        # the warped j is replicated border, not j), the landing in i (else the composed
+        # target is the induced flow clamped at i's border: at a too small forward motion
+        # that confidently says "less expansion", and the scale shrinks keyframe after
+        # keyframe), and the target in j.
         inside = (
-            (target[..., 0] >= b) & (target[..., 0] <= w - 1 - b)
-            & (target[..., 1] >= b) & (target[..., 1] <= h - 1 - b)
+            _within(target, w, h, b) & _within(induced_px, w, h, 0) & _within(landing, w, h, 0)
         )
         return FlowPrediction(target.astype(np.float32), (conf * inside).astype(np.float32))
 

@@ -31,7 +31,9 @@ FLOW_MODELS = ("dis", "oracle", "learned")
 @dataclass(frozen=True)
 class FlowConfig:
     model: str = "dis"  # dis | oracle (ORACLE: ground truth + noise) | learned (DROID network)
-    dis: DisFlowConfig = field(default_factory=lambda: DisFlowConfig(preset="fast"))
+    # DIS "medium": read at the grid's pixels, its median error on kitti/90 (frames 20 -> 22,
+    # refining the true induced flow) is 0.032 grid px against 0.055 for "fast".
+    dis: DisFlowConfig = field(default_factory=lambda: DisFlowConfig(preset="medium"))
     oracle: OracleFlowConfig = field(default_factory=OracleFlowConfig)
     learned: LearnedFlowConfig = field(default_factory=LearnedFlowConfig)
 

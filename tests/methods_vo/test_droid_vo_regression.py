@@ -1,10 +1,11 @@
 """CI accuracy gate for DROID-VO (classical flow) on tiny rendered sequences.
 
-Bounds are the RTE measured when the gate was last set (0.0131 m on TUM, 0.0668 m on
-ETH3D, 0.2148 m on EuRoC, with the two-view initialisation; EuRoC's tiny sequence was
-0.0919 m before it, as it now waits for enough baseline) with a 50 % margin, so accuracy
-cannot silently drop while small numeric differences between machines pass. The tiny sequences are short (0.1-1 m of
-path), so these bound regressions, not accuracy: accuracy is measured on the bench suite.
+Bounds are the RTE measured when the gate was last set, with a 50 % margin, so accuracy
+cannot silently drop while small numeric differences between machines pass: 0.0209 m on
+TUM, 0.0156 m on ETH3D, 0.0959 m on EuRoC (Cauchy kernel, DIS "medium" read at the grid's
+pixels, constant-velocity start; before them 0.0131, 0.0668 and 0.2148 m). The tiny
+sequences are short (0.1-1 m of path), so these bound regressions, not accuracy: accuracy
+is measured on the bench suite.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from romeo_harness.run.runner import execute_job
 from tests.helpers_sequences import job_for
 
 CASES = [
-    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.020),
-    ("eth3d", "synth_lab", 0.10),
-    ("euroc", "V9_01_synth", 0.32),
+    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.031),
+    ("eth3d", "synth_lab", 0.023),
+    ("euroc", "V9_01_synth", 0.144),
 ]
 
 

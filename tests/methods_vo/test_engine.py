@@ -50,7 +50,11 @@ def _sliding_frames(n: int, seed: int = 1) -> list[np.ndarray]:
 
 def _small_engine(depth=None) -> VOEngine:
     cam = Camera.from_params(64, 48, 50.0, 50.0, 31.5, 23.5)
-    config = EngineConfig(window=4, warmup_keyframes=2, keyframe_min_flow_px=0.5, flow_rounds=1)
+    # A sliding flat texture has no parallax: the two-view start would wait for ever (it
+    # needs depth differences to tell translation from rotation), so these mechanics tests
+    # start from constant depth.
+    config = EngineConfig(window=4, warmup_keyframes=2, keyframe_min_flow_px=0.5, flow_rounds=1,
+                          two_view_init=False)
     return VOEngine(cam, DisFlow(), config, depth=depth)
 
 
