@@ -36,6 +36,7 @@ from romeo_harness.core.metrics import accumulated_distances_m, rte
 from romeo_harness.core.trajectory import Trajectory
 from romeo_harness.methods.base import SequenceInfo
 from romeo_harness.run.config_files import deep_merge
+from romeo_harness.run.experiment import method_entry
 from romeo_harness.run.frame_loop import FrameTimer, run_method
 from romeo_harness.run.job import build_method, dataset_class, dataset_key, resolve_method_conf
 
@@ -45,8 +46,19 @@ RUNGS: dict[str, tuple[str, dict[str, Any], float, float]] = {
     "oracle-noisy": ("droid_vo", {"flow": {"model": "oracle",
                                            "oracle": {"noise_px": 1.0, "outlier_fraction": 0.1}}}, 0.5, None),
     "dis": ("droid_vo", {"flow": {"model": "dis"}}, 1.0, None),
-    "constant_velocity": ("constant_velocity", {}, None, None),
+    # conf None: the project's configs/methods/constant_velocity.yaml with its per-dataset
+    # speeds (a car on KITTI and 4Seasons), as the VO tables run it.
+    "constant_velocity": ("constant_velocity", None, None, None),
 }
+METHOD_CONFIGS = Path("configs/methods")
+
+
+def rung_conf(method: str, conf: dict | None, dataset: str, extra: dict) -> dict:
+    """A rung's method config on ``dataset``: the rung's own (merged with ``--conf`` for
+    DROID-VO) or, for None, the method's config file as experiments resolve it."""
+    if conf is None:
+        return method_entry(method, [METHOD_CONFIGS]).conf_for(dataset)
+    return deep_merge(conf, extra) if method == "droid_vo" else conf
 
 
 @dataclass(frozen=True)
@@ -138,11 +150,11 @@ def main() -> None:
     runs = []
     for rung in args.rungs:
         method, conf, _, _ = RUNGS[rung]
-        conf = deep_merge(conf, args.conf) if method == "droid_vo" else conf
         for dataset, root, sequence in bench_sequences(args.suite):
             if args.only and not any(s in f"{dataset}/{sequence}" for s in args.only):
                 continue
-            runs.append((rung, (method, conf, dataset, root, sequence, args.max_frames)))
+            run_conf = rung_conf(method, conf, dataset, args.conf)
+            runs.append((rung, (method, run_conf, dataset, root, sequence, args.max_frames)))
     with ProcessPoolExecutor(args.jobs, initializer=_one_thread) as pool:
         scores = pool.map(_run_args, [run for _, run in runs])
         rows = []

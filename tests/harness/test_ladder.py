@@ -28,3 +28,14 @@ def test_render_counts_goals_and_names_the_worst_sequence():
     dis = next(line for line in table.splitlines() if line.startswith("| dis |"))
     assert "| 1 of 2 | kitti/91 (ok) | 3.000 |" in dis  # 91 loses to constant_velocity
     assert "2 sequence(s) at a time" in table
+
+
+def test_the_blind_baseline_runs_with_the_projects_per_dataset_config():
+    """The ladder's constant_velocity is the one the VO tables run: a car on KITTI."""
+    from romeo_harness.bench.ladder import RUNGS, rung_conf
+
+    method, conf, _, _ = RUNGS["constant_velocity"]
+    assert rung_conf(method, conf, "kitti", {})["speed_mps"] == 10.0
+    assert rung_conf(method, conf, "tum_rgbd", {})["speed_mps"] == 1.0
+    droid = rung_conf("droid_vo", {"flow": {"model": "dis"}}, "kitti", {"engine": {"window": 8}})
+    assert droid == {"flow": {"model": "dis"}, "engine": {"window": 8}}
