@@ -40,7 +40,7 @@ from romeo_harness.run.experiment import method_entry
 from romeo_harness.run.frame_loop import FrameTimer, run_method
 from romeo_harness.run.job import build_method, dataset_class, dataset_key, resolve_method_conf
 
-RUNGS: dict[str, tuple[str, dict[str, Any], float, float]] = {
+RUNGS: dict[str, tuple[str, dict[str, Any] | None, float | None, float | None]] = {
     # name: (method, conf, RTE goal in % of path, scale drift goal in %)
     "oracle-exact": ("droid_vo", {"flow": {"model": "oracle", "oracle": {"noise_px": 0.0}}}, 0.1, 1.0),
     "oracle-noisy": ("droid_vo", {"flow": {"model": "oracle",

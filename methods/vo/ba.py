@@ -18,6 +18,8 @@ import torch
 from romeo_harness.methods.vo.lie import se3_exp
 from romeo_harness.methods.vo.projective import reproject
 
+KERNELS = ("huber", "cauchy")
+
 
 @dataclass(frozen=True)
 class BAConfig:
@@ -32,6 +34,10 @@ class BAConfig:
     lm_retries: int = 4  # refused steps retried with 10x damping (0: plain damped Gauss-Newton)
     min_inv_depth: float = 1e-3  # clamp after the update (1 km at unit scale)
     max_inv_depth: float = 1e3
+
+    def __post_init__(self) -> None:
+        if self.kernel not in KERNELS:
+            raise ValueError(f"BA kernel must be one of {KERNELS}, got {self.kernel!r}")
 
 
 @dataclass(frozen=True)
@@ -48,9 +54,6 @@ class BAResult:
     inv_depth: torch.Tensor  # (N, H, W)
     residual_px: float  # weighted RMS flow residual before the last update
     n_valid: int  # residual entries with weight > 0 in the last iteration
-
-
-KERNELS = ("huber", "cauchy")
 
 
 def _robust_weight(residual: torch.Tensor, delta: float, kernel: str) -> torch.Tensor:
@@ -87,8 +90,6 @@ def bundle_adjust(
         fixed: (N,) bool, poses held constant (the gauge).
         update_depth: False = pose-only BA (non-keyframes, depths held fixed).
     """
-    if config.kernel not in KERNELS:
-        raise ValueError(f"BA kernel must be one of {KERNELS}, got {config.kernel!r}")
     poses, rho = cam_from_world.clone(), inv_depth.clone()
     n, h, w = rho.shape
     p = h * w

@@ -72,6 +72,10 @@ class EngineConfig:
     two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
     ba: BAConfig = field(default_factory=BAConfig)
 
+    def __post_init__(self) -> None:
+        if self.motion_model not in ("constant_velocity", "identity"):  # the config loader names the file
+            raise ValueError(f"motion_model must be constant_velocity or identity, got {self.motion_model!r}")
+
 
 @dataclass
 class _Keyframe:
@@ -97,8 +101,6 @@ class VOEngine:
 
     def __init__(self, camera: Camera, flow: FlowModel, config: EngineConfig = EngineConfig(),
                  depth: DepthSource | None = None) -> None:
-        if config.motion_model not in ("constant_velocity", "identity"):
-            raise ValueError(f"motion_model must be constant_velocity or identity, got {config.motion_model!r}")
         self.config = config
         self.flow = flow
         self.depth = depth or ConstantDepth(config.init_inv_depth)
@@ -255,16 +257,12 @@ class VOEngine:
         w = weight * rep.valid[0]
         return float((moved * w).sum() / w.sum().clamp_min(1e-9)) * self.config.grid_factor
 
-    def _frame_pose(self, position: int) -> torch.Tensor | None:
-        """cam_from_world of tracked frame ``position`` with the keyframes as they stand."""
-        kf_index, cam_from_kf = self.frame_refs[position]
-        if kf_index < 0:
-            return None
-        held = {kf.frame_index: kf.cam_from_world for kf in self._window}
-        kf_pose = held.get(kf_index)
-        if kf_pose is None:
-            kf_pose = torch.as_tensor(self.keyframe_poses[kf_index])
-        return torch.as_tensor(cam_from_kf) @ kf_pose
+    def _keyframe_poses_now(self) -> dict[int, np.ndarray]:
+        """cam_from_world of every keyframe, those in the window as they stand now."""
+        poses = dict(self.keyframe_poses)
+        for kf in self._window:
+            poses[kf.frame_index] = kf.cam_from_world.numpy()
+        return poses
 
     def _predicted_pose(self) -> torch.Tensor:
         """The new frame's starting pose: the last frame's, moved once more by the last
@@ -275,9 +273,12 @@ class VOEngine:
         last = self._last_pose.clone()
         if self.config.motion_model == "identity" or len(self.frame_refs) < 2:
             return last
-        before, latest = self._frame_pose(len(self.frame_refs) - 2), self._frame_pose(len(self.frame_refs) - 1)
-        if before is None or latest is None:
+        (kf_before, before), (kf_latest, latest) = self.frame_refs[-2:]
+        if kf_before < 0 or kf_latest < 0:
             return last
+        kf_poses = self._keyframe_poses_now()
+        before = torch.as_tensor(before) @ torch.as_tensor(kf_poses[kf_before])
+        latest = torch.as_tensor(latest) @ torch.as_tensor(kf_poses[kf_latest])
         return latest @ se3_inverse(before) @ latest
 
     def _store_relative(self, frame_index: int, kf: _Keyframe, cam_from_world: torch.Tensor) -> None:
@@ -504,9 +505,7 @@ class VOEngine:
 
     def trajectory(self) -> tuple[np.ndarray, np.ndarray]:
         """(N, 4, 4) world_from_cam for every frame tracked, and the (N,) valid mask."""
-        final = dict(self.keyframe_poses)
-        for kf in self._window:
-            final[kf.frame_index] = kf.cam_from_world.numpy()
+        final = self._keyframe_poses_now()
         poses, valid = [], []
         last = np.eye(4)
         for kf_index, cam_from_kf in self.frame_refs:
