@@ -85,8 +85,13 @@ def scale_drift(ref: np.ndarray, est: np.ndarray) -> float:
 
 
 def score(gt: Trajectory, est: Trajectory) -> tuple[float, float, float, float]:
-    """(path m, RTE m, RTE % of path, scale drift %) over the valid matched poses."""
-    assoc = associate(ref=gt, est=est, max_dt_s=0.01)
+    """(path m, RTE m, RTE % of path, scale drift %) over the valid matched poses.
+
+    The reference is interpolated at the estimate's stamps, as the ORACLE flow reads it:
+    TUM-like ground truth is sampled at 100 Hz, not at the images, and its nearest stamp
+    is up to 5 ms off, about 1 mm at hand-held speed, the size of the exact rung's goal.
+    """
+    assoc = associate(ref=gt, est=est, max_dt_s=0.01, interpolate=True)
     ref = assoc.ref.positions_m
     rte_m = rte(assoc).stats.rmse
     path = float(accumulated_distances_m(ref)[-1])

@@ -27,7 +27,7 @@ models it calls (flow, depth priors) run on the method's device.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -236,7 +236,7 @@ class VOEngine:
         edge = self.measure_edge(grey_i=kf.grey, grey_j=grey, poses=poses, rho=rho, ii=ii, jj=jj,
                              edge_frames=(kf.frame_index, frame_index))
         self._check_confident(edge.weight, "frame-to-keyframe edge")
-        weight = edge.weight if kf.keep is None else edge.weight * kf.keep.reshape(-1, 1).double()
+        weight = edge.weight * self._trackable_pixels(kf)
         result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, edge.target[None], weight[None],
                                torch.tensor([True, False]), self.config.pose_only_iterations,
                                self.config.ba, update_depth=False)
@@ -244,6 +244,21 @@ class VOEngine:
         self._check_finite(pose, result.residual_px)
         self._last_pose = pose
         return pose, self._induced_mean_flow(kf, pose, weight[:, 0])
+
+    def _trackable_pixels(self, kf: _Keyframe) -> torch.Tensor:
+        """(P, 1) float: 1 where ``kf``'s depth may place a new frame. Once the keyframe has
+        edges in the window, only pixels some edge leaving it constrains count: the others
+        keep their initial depth (a median fill, a propagated guess), and with exact flow
+        those alone put 11 mm of error into frames tracked against the first keyframe of
+        the synthetic TUM office, whose depths the next keyframes see only in part. Also
+        0 where the depth source dropped a pixel (``keep``)."""
+        usable = torch.ones(self.grid_shape[0] * self.grid_shape[1], dtype=torch.bool)
+        outgoing = [e.weight[:, 0] > 0 for (i, _), e in self._edges.items() if i == kf.frame_index]
+        if outgoing:
+            usable = torch.stack(outgoing).any(0)
+        if kf.keep is not None:
+            usable &= kf.keep.reshape(-1)
+        return usable.reshape(-1, 1).double()
 
     def _induced_mean_flow(self, kf: _Keyframe, pose: torch.Tensor, weight: torch.Tensor) -> float:
         """Mean flow (working-resolution px) that the fitted ``pose`` induces on ``kf``'s
@@ -357,9 +372,31 @@ class VOEngine:
         """The second keyframe's pose from the essential matrix of its edge from the first,
         and the first keyframe's triangulated inverse depths (:mod:`.two_view`); None while
         the baseline is too short to tell the translation's direction (then the engine
-        waits for a later frame instead of starting BA where it has wrong minima)."""
+        waits for a later frame instead of starting BA where it has wrong minima).
+
+        The edge is measured again from each answer (``remeasure_rounds``): a classical
+        flow refines the flow the start induces, and the first start (the frame tracked
+        against constant depth) can be far off. On the synthetic TUM office with DIS the
+        first answer was 2.6 degrees off in rotation and 54 in direction, while the same
+        flow started from a better pose gives 0.07 and 1."""
+        rho_first = first.inv_depth
+        answer = None
+        config = self.config.two_view
+        for _ in range(1 + config.remeasure_rounds):
+            init = self._two_view_once(first, frame_index, grey, pose, rho_first, config)
+            if init is None:
+                return answer  # the earlier answer, if any, stands
+            pose, rho_first = init
+            answer = init
+            # The baseline was judged once; a refined answer is not refused for it.
+            config = replace(config, min_parallax_px=0.0)
+        return answer
+
+    def _two_view_once(self, first: _Keyframe, frame_index: int, grey: np.ndarray,
+                       pose: torch.Tensor, rho_first: torch.Tensor,
+                       config: TwoViewConfig) -> tuple[torch.Tensor, torch.Tensor] | None:
         poses = torch.stack([first.cam_from_world, pose])
-        rho = torch.stack([first.inv_depth, first.inv_depth])
+        rho = torch.stack([rho_first, rho_first])
         edge = self.measure_edge(first.grey, grey, poses, rho, torch.tensor([0]), torch.tensor([1]),
                                  (first.frame_index, frame_index))
         weight = edge.weight[:, 0].numpy()
@@ -367,7 +404,7 @@ class VOEngine:
             weight = weight * first.keep.reshape(-1).numpy()
         grid = pixel_grid(*self.grid_shape).reshape(-1, 2).numpy()
         init = initialise_two_view(grid, edge.target.numpy(), weight, self._grid_intrinsics,
-                                   first.inv_depth.reshape(-1).numpy(), self.config.two_view)
+                                   first.inv_depth.reshape(-1).numpy(), config)
         if init is None:
             logger.debug("two-view initialisation degenerate at frame %d; waiting", frame_index)
             return None

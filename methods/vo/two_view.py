@@ -4,10 +4,18 @@ Gauss-Newton on poses and inverse depths started from identity motion and consta
 has wrong minima: on a forward-moving car (KITTI-like, narrow vertical field of view) the
 first two-keyframe BA settles with exact correspondences on a sideways translation and
 depths 30x too small at 0.5 px residual, and every later window inherits that start. The
-five-point essential matrix (RANSAC) has no such minimum: it gives the rotation and the
+five-point essential matrix has no such minimum: it gives the rotation and the
 translation direction, and the translation's length is chosen so that the triangulated
 inverse depths match the keyframe's initial ones (DROID-VO: the constant 1; RoMeO: its
 metric prior), so the depth source keeps deciding the scale.
+
+The essential matrix is chosen by MAGSAC++ (OpenCV's USAC), which scores a model by its
+residuals, not by an inlier count at one threshold. At the low parallax of a hand-held
+start (about 1 grid pixel) plain RANSAC at 0.5 grid px counted every exact
+correspondence as an inlier of a wrong model too and kept the first it drew: on the
+synthetic TUM desk, 8 degrees of rotation error and the translation 149 degrees off,
+a start the BA cannot leave (it settled at 0.03 px residual with the direction 113
+degrees off, and the run drifted 4.5 % of its path).
 """
 
 from __future__ import annotations
@@ -20,10 +28,11 @@ import numpy as np
 
 @dataclass(frozen=True)
 class TwoViewConfig:
-    min_inliers: int = 30  # fewer RANSAC inliers: no initialisation (BA from identity)
-    ransac_threshold_px: float = 0.5  # epipolar distance on the grid for an inlier
+    min_inliers: int = 30  # fewer inliers: no initialisation yet
+    ransac_threshold_px: float = 0.5  # MAGSAC++'s largest noise scale (grid px)
     min_parallax_px: float = 1.0  # median rotation-compensated flow on the grid below this:
     # too little baseline to tell the translation's direction (near-pure rotation)
+    remeasure_rounds: int = 2  # the edge measured again from the pose and depths found
 
 
 @dataclass(frozen=True)
@@ -51,11 +60,13 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         return None
     K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=np.float64)
     a, b = uv_i[use].astype(np.float64), uv_j[use].astype(np.float64)
-    E, mask = cv2.findEssentialMat(a, b, K, method=cv2.RANSAC, prob=0.999,
+    E, mask = cv2.findEssentialMat(a, b, K, method=cv2.USAC_MAGSAC, prob=0.999,
                                    threshold=config.ransac_threshold_px)
     if E is None or E.shape != (3, 3):
         return None
-    n_in, R, t, mask = cv2.recoverPose(E, a, b, K, mask=mask)
+    # Cheirality over every inlier: recoverPose's default also drops points farther than
+    # 50 baselines, most of the scene at a hand-held start.
+    n_in, R, t, mask, _ = cv2.recoverPose(E, a, b, K, distanceThresh=1e9, mask=mask)
     inl = mask.ravel() > 0
     if n_in < config.min_inliers:
         return None

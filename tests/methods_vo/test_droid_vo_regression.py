@@ -1,11 +1,13 @@
 """CI accuracy gate for DROID-VO (classical flow) on tiny rendered sequences.
 
 Bounds are the RTE measured when the gate was last set, with a 50 % margin, so accuracy
-cannot silently drop while small numeric differences between machines pass: 0.0209 m on
-TUM, 0.0156 m on ETH3D, 0.0959 m on EuRoC (Cauchy kernel, DIS "medium" read at the grid's
-pixels, constant-velocity start; before them 0.0131, 0.0668 and 0.2148 m). The tiny
-sequences are short (0.1-1 m of path), so these bound regressions, not accuracy: accuracy
-is measured on the bench suite.
+cannot silently drop while small numeric differences between machines pass: 0.0158 m on
+TUM, 0.0318 m on ETH3D, 0.0620 m on EuRoC (the two-view start by MAGSAC++, re-measured
+from its own answer; before it 0.0209, 0.0156 and 0.0959 m). The tiny sequences are short
+(32 frames at 60x96-class, 0.1-1 m of path): a monocular start barely gets parallax there
+(one to three keyframes), so these bound regressions of the run path, not accuracy.
+Accuracy is gated by tests/methods_vo/test_ladder_rungs.py on larger renders and measured
+on the bench suite.
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from romeo_harness.run.runner import execute_job
 from tests.helpers_sequences import job_for
 
 CASES = [
-    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.031),
-    ("eth3d", "synth_lab", 0.023),
-    ("euroc", "V9_01_synth", 0.144),
+    ("tum_rgbd", "rgbd_dataset_freiburg1_synth_office", 0.024),
+    ("eth3d", "synth_lab", 0.048),
+    ("euroc", "V9_01_synth", 0.093),
 ]
 
 

@@ -1,0 +1,85 @@
+"""The engine's start (methods/vo/two_view.py) on generated two-view problems with known
+answers: a hand-held start at low parallax, where a wrong essential matrix fits every
+exact correspondence within a loose inlier threshold."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from romeo_harness.methods.vo.two_view import TwoViewConfig, initialise_two_view
+
+# The grid of a 240x320 TUM-like camera at 1/8 resolution.
+GRID_H, GRID_W = 30, 40
+INTRINSICS = (258.65 / 8, 258.25 / 8, (159.05 + 0.5) / 8 - 0.5, (127.4 + 0.5) / 8 - 0.5)
+
+
+def _problem(rotation_deg: float, translation_m: float, seed: int):
+    """An indoor scene (1-3 m) seen from two poses; returns (uv_i, uv_j, inv depth i, R, t)."""
+    rng = np.random.default_rng(seed)
+    fx, fy, cx, cy = INTRINSICS
+    v, u = np.mgrid[0:GRID_H, 0:GRID_W].astype(np.float64)
+    uv_i = np.stack([u.ravel(), v.ravel()], 1)
+    depth = 1.0 + 2.0 * rng.random(GRID_H * GRID_W)
+    rays = np.stack([(uv_i[:, 0] - cx) / fx, (uv_i[:, 1] - cy) / fy, np.ones(len(uv_i))], 1)
+    axis = rng.normal(size=3)
+    R = Rotation.from_rotvec(np.radians(rotation_deg) * axis / np.linalg.norm(axis)).as_matrix()
+    direction = rng.normal(size=3)
+    t = translation_m * direction / np.linalg.norm(direction)
+    in_j = (rays * depth[:, None]) @ R.T + t
+    uv_j = np.stack([fx * in_j[:, 0] / in_j[:, 2] + cx, fy * in_j[:, 1] / in_j[:, 2] + cy], 1)
+    return uv_i, uv_j, 1.0 / depth, R, t
+
+
+def _errors_deg(init, R, t) -> tuple[float, float]:
+    got_R, got_t = init.cam_j_from_cam_i[:3, :3], init.cam_j_from_cam_i[:3, 3]
+    rot = np.degrees(np.linalg.norm(Rotation.from_matrix(got_R @ R.T).as_rotvec()))
+    cos = got_t @ t / (np.linalg.norm(got_t) * np.linalg.norm(t))
+    return rot, float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_low_parallax_hand_held_start_is_exact_with_exact_correspondences(seed):
+    """5 cm of translation and 6 degrees of rotation at 1-3 m: 0.3-0.8 grid pixels of
+    parallax under 3 of rotation. Plain RANSAC at 0.5 px kept a wrong model on 5 of these
+    8 (1-2 degrees of rotation error, the direction 13-48 degrees off), as it did on the
+    synthetic TUM desk (8 degrees, the translation reversed)."""
+    uv_i, uv_j, inv_depth, R, t = _problem(6.0, 0.05, seed)
+    init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
+                               TwoViewConfig(min_parallax_px=0.3))
+    assert init is not None
+    rot_err, dir_err = _errors_deg(init, R, t)
+    assert rot_err < 1e-2 and dir_err < 0.1, (rot_err, dir_err)
+    # The triangulated inverse depths are the truth up to the one scale the constant 1 sets
+    # (within 5 %: at 0.3 px of parallax a hundredth of a degree of direction matters).
+    got = init.inv_depth
+    ok = np.isfinite(got)
+    assert ok.mean() > 0.95
+    ratio = got[ok] / inv_depth[ok]
+    assert np.abs(ratio / np.median(ratio) - 1).max() < 0.05
+
+
+def test_noise_and_outliers_keep_the_start_in_the_basin():
+    """0.05 grid px of noise (a good classical flow) and one match in ten replaced by a
+    random pixel, 10 cm at 1-3 m: every start within 1 degree of rotation and 15 of
+    direction, which the BA then refines (plain RANSAC: up to 3 and 140)."""
+    errors = []
+    for seed in range(6):
+        uv_i, uv_j, _, R, t = _problem(6.0, 0.1, seed)
+        rng = np.random.default_rng(100 + seed)
+        uv_j = uv_j + rng.normal(scale=0.05, size=uv_j.shape)
+        wrong = rng.random(len(uv_j)) < 0.1
+        uv_j[wrong] = rng.random((int(wrong.sum()), 2)) * [GRID_W, GRID_H]
+        init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
+                                   TwoViewConfig(min_parallax_px=0.3))
+        assert init is not None
+        errors.append(_errors_deg(init, R, t))
+    rot_err, dir_err = np.max(errors, axis=0)
+    assert rot_err < 1.0 and dir_err < 15.0, errors
+
+
+def test_pure_rotation_waits_for_baseline():
+    """No translation: the direction is undefined, so the engine must wait (None)."""
+    uv_i, uv_j, _, _, _ = _problem(6.0, 0.0, seed=3)
+    assert initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i))) is None
