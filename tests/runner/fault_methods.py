@@ -1,11 +1,17 @@
-"""A scripted test method: sleeps, raises, loses track, hangs or dies on request."""
+"""A scripted test method: raises, loses track, hangs, dies or waits on request.
+
+Every misbehaviour happens at a chosen frame or waits for a file the test creates,
+never after a sleep, so what a test sees does not depend on how busy the machine is.
+"""
 
 from __future__ import annotations
 
 import os
 import signal
+import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -15,25 +21,40 @@ from romeo_harness.methods.base import Estimate, RunStatus, SequenceInfo, VOMeth
 from tests.helpers_sequences import smooth_gt
 
 SCRIPTED = "tests.runner.fault_methods:Scripted"
+GATE_POLL_S = 0.01
+# How long a hang lasts: far past any time limit a test sets, so a hang ends early only
+# through the limit (a handler raising, or a kill), and a broken limit fails the test
+# instead of hanging it.
+HANG_S = 300.0
+
+
+def hang() -> None:
+    """Block until a signal handler raises, the process is killed or HANG_S pass."""
+    threading.Event().wait(HANG_S)
 
 
 class Scripted(VOMethod):
-    """Returns the tiny sequences' known GT (regenerated, no GT access) after optional
-    per-frame sleeps; misbehaves at the configured frame."""
+    """Returns the tiny sequences' known GT (regenerated, no GT access); misbehaves at
+    the configured frame."""
 
     @dataclass(frozen=True)
     class Config:
-        sleep_s: float = 0.0  # per frame
         raise_at_frame: int | None = None
         lose_at_frame: int | None = None
         exit_at_frame: int | None = None  # os._exit: the worker process dies
         block_alarm: bool = False  # ignore SIGALRM: only a kill stops a hang
         hang_at_frame: int | None = None
+        # Raise SIGALRM there, as if the job's time limit passed at exactly that frame.
+        alarm_at_frame: int | None = None
         nan_at_frame: int | None = None  # return a NaN pose there (a diverged method)
+        # Wait in start() until the file GATE_DIR/<sequence> exists (see _wait_at_gate).
+        gate_dir: str | None = None
 
     def start(self, camera: Camera, info: SequenceInfo) -> None:
         if self.conf.block_alarm:
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGALRM})
+        if self.conf.gate_dir is not None:
+            _wait_at_gate(Path(self.conf.gate_dir), info.name)
         self._stamps: list[float] = []
 
     def track(self, frame: Frame) -> None:
@@ -42,10 +63,13 @@ class Scripted(VOMethod):
             raise RuntimeError(f"scripted failure at frame {i}")
         if self.conf.exit_at_frame == i:
             os._exit(3)
+        if self.conf.alarm_at_frame == i:
+            # The test may start workers with SIGALRM blocked; let this one through.
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGALRM})
+            signal.raise_signal(signal.SIGALRM)
+            hang()  # no time-limit handler raised: the limit is broken
         if self.conf.hang_at_frame == i:
-            time.sleep(3600)
-        if self.conf.sleep_s:
-            time.sleep(self.conf.sleep_s)
+            hang()
         self._stamps.append(frame.timestamp_s)
 
     def finish(self) -> Estimate:
@@ -59,3 +83,18 @@ class Scripted(VOMethod):
             valid[self.conf.lose_at_frame :] = False
             status = RunStatus.lost(self.conf.lose_at_frame, "scripted loss")
         return Estimate(hold_invalid(stamps, poses, valid), status)
+
+
+def _wait_at_gate(gate_dir: Path, sequence: str) -> None:
+    """Hold the job until the test creates ``gate_dir/<sequence>``. A job that has to
+    wait first writes its pid to ``<sequence>.waiting``, so the test knows the job got
+    this far and which process runs it."""
+    gate = gate_dir / sequence
+    if gate.exists():
+        return
+    waiting = gate_dir / f"{sequence}.waiting"
+    tmp = waiting.with_suffix(".tmp")
+    tmp.write_text(str(os.getpid()))
+    tmp.replace(waiting)  # whole or absent: the test never reads half a pid
+    while not gate.exists():
+        time.sleep(GATE_POLL_S)  # polling a file, not timing anything
