@@ -86,6 +86,10 @@ variants:
     euroc: {size: [64, 100], frames: 32, sequences: [V9_01_synth]}
     eth3d: {size: [60, 96], frames: 32, sequences: [synth_lab]}
     tum_rgbd: {size: [60, 80], frames: 32, sequences: [synth_office]}
+  ladder:  # CI: the VO correctness ladder's rungs (tests/methods_vo/test_ladder_rungs.py)
+    kitti: {size: [96, 320], frames: 60, sequences: ["90"]}
+    eth3d: {size: [240, 384], frames: 80, sequences: [synth_lab]}
+    tum_rgbd: {size: [240, 320], frames: 80, sequences: [synth_desk]}
   bench:  # 240x320-class images, 100-300 frames per video
     kitti: {size: [96, 320], frames: 200, sequences: ["90", "91"]}
     four_seasons: {size: [160, 320], frames: 240,

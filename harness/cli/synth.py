@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
 from romeo_harness.datasets.synthetic.suite import (
+    SuiteError,
     generate_units,
     load_config,
     plan_suite,
@@ -23,7 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Write configs/synthetic/suite.yaml's variant under --out; complete sequences "
         "are skipped, interrupted ones redone. Same seed -> byte-identical files.",
     )
-    p.add_argument("--variant", choices=("tiny", "bench"), default="tiny")
+    p.add_argument("--variant", default="tiny",
+                   help="a variant of the suite YAML: tiny (CI), ladder (the VO ladder's CI "
+                   "rungs), bench (240x320-class)")
     p.add_argument("--out", required=True, type=Path, help="output root, one folder per dataset")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--config", type=Path, help="suite YAML (default configs/synthetic/suite.yaml)")
@@ -35,7 +39,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    specs = plan_suite(args.variant, args.seed, load_config(args.config))
+    try:
+        specs = plan_suite(args.variant, args.seed, load_config(args.config))
+    except SuiteError as exc:
+        print(f"error: {args.config or 'configs/synthetic/suite.yaml'}: {exc}", file=sys.stderr)
+        return 2  # bad input, as the other commands report it
     start = time.perf_counter()
     written = 0
     for _spec, was_written in tqdm(generate_units(specs, args.out, args.workers), total=len(specs),

@@ -1,8 +1,8 @@
 """The streaming DROID-style VO front end: keyframe window, flow steps, dense BA.
 
-Per frame: the new frame starts at the previous frame's pose (identity relative
-motion), the flow model measures the edge from the newest keyframe, and a motion filter
-decides whether it becomes a keyframe (mean flow above a threshold). Non-keyframes get a
+Per frame: the new frame starts at the pose a constant-velocity model predicts, the flow
+model measures the edge from the newest keyframe, and a motion filter decides whether it
+becomes a keyframe (enough parallax, or enough flow, induced by its fitted pose). Non-keyframes get a
 pose-only BA against the keyframe and are stored relative to it, so they follow later
 refinements of that keyframe. A new keyframe joins a sliding window with edges to its
 temporal neighbours, and ``flow_rounds`` rounds of [induced flow -> flow model ->
@@ -27,7 +27,7 @@ models it calls (flow, depth priors) run on the method's device.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -59,7 +59,10 @@ class EngineConfig:
     flow_rounds: int = 6  # per new keyframe: flow steps ...
     ba_iterations: int = 2  # ... each followed by this many Gauss-Newton iterations
     pose_only_iterations: int = 4  # non-keyframes
-    keyframe_min_flow_px: float = 8.0  # motion filter: mean flow at working resolution
+    # Motion filter, mean flows at working resolution the fitted pose induces: a keyframe
+    # once its translation alone moves the pixels this far (parallax) ...
+    keyframe_min_parallax_px: float = 8.0
+    keyframe_min_flow_px: float = 19.2  # ... or its whole motion this far (2.4 grid px)
     motion_model: str = "constant_velocity"  # a new frame's starting pose: or "identity"
     init_inv_depth: float = 1.0  # constant initial inverse depth (DROID-VO: no prior)
     min_confidence: float = 0.5  # a correspondence counts as confident above this
@@ -208,12 +211,18 @@ class VOEngine:
             self._add_keyframe(frame_index, grey, torch.eye(4, dtype=torch.float64))
             return
         kf = self._window[-1]
-        pose, mean_flow = self._track_against(kf, frame_index, grey)
-        is_keyframe = mean_flow >= self.config.keyframe_min_flow_px
+        pose, (mean_flow, parallax) = self._track_against(kf, frame_index, grey)
+        is_keyframe = (parallax >= self.config.keyframe_min_parallax_px
+                       or mean_flow >= self.config.keyframe_min_flow_px)
         initial = None
-        if is_keyframe and self._n_keyframes == 1 and self.config.two_view_init:
-            initial = self._two_view(kf, frame_index, grey, pose)
-            is_keyframe = initial is not None  # not enough baseline yet: wait for a later frame
+        if self._n_keyframes == 1 and self.config.two_view_init:
+            # The second keyframe waits for parallax, not for the motion filter: while it
+            # waits, frames are tracked against constant depth, which a classical flow
+            # survives only for so long (at 2.4 grid px DIS lost kitti/90 before the start).
+            is_keyframe = False
+            if mean_flow >= self.config.two_view.min_parallax_px * self.config.grid_factor:
+                initial = self._two_view(kf, frame_index, grey, pose)
+                is_keyframe = initial is not None  # not enough baseline yet: a later frame
         if not is_keyframe:
             if self._n_keyframes < self.config.warmup_keyframes:
                 self._warmup_frames.append((len(self.frame_refs), frame_index, grey))
@@ -226,8 +235,9 @@ class VOEngine:
         self._optimise_new_keyframe()
 
     def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray,
-                       start: torch.Tensor | None = None) -> tuple[torch.Tensor, float]:
-        """Pose-only BA of a new frame against keyframe ``kf``; returns (pose, mean flow px)."""
+                       start: torch.Tensor | None = None) -> tuple[torch.Tensor, tuple[float, float]]:
+        """Pose-only BA of a new frame against keyframe ``kf``; returns the pose and the
+        mean flow and parallax it induces (:meth:`_induced_mean_flow`)."""
         if start is None:
             start = self._predicted_pose()
         poses = torch.stack([kf.cam_from_world, start])
@@ -260,17 +270,26 @@ class VOEngine:
             usable &= kf.keep.reshape(-1)
         return usable.reshape(-1, 1).double()
 
-    def _induced_mean_flow(self, kf: _Keyframe, pose: torch.Tensor, weight: torch.Tensor) -> float:
-        """Mean flow (working-resolution px) that the fitted ``pose`` induces on ``kf``'s
-        pixels: the motion filter's measure. The raw targets would count their outliers
-        (one wrong match in ten, 15 px off, alone crosses an 8 px threshold); the robustly
-        fitted pose does not."""
-        rep = reproject(torch.stack([kf.cam_from_world, pose]), kf.inv_depth[None], self.intrinsics,
-                        torch.tensor([0]), torch.tensor([1]))
+    def _induced_mean_flow(self, kf: _Keyframe, pose: torch.Tensor, weight: torch.Tensor) -> tuple[float, float]:
+        """Mean flow and mean parallax (working-resolution px) that the fitted ``pose``
+        induces on ``kf``'s pixels: the motion filter's measures. The raw targets would
+        count their outliers (one wrong match in ten, 15 px off, alone crosses an 8 px
+        threshold); the robustly fitted pose does not. The parallax is the part of the
+        flow the translation makes (the flow minus that of the same pixels at infinity):
+        depth is measured by it, and keyframes spaced by a hand-held camera's rotation
+        leave baselines so short that 1 px of flow noise biased every window's scale
+        towards its newest keyframe (the synthetic TUM desk shrank 2.5 % per frame)."""
+        poses = torch.stack([kf.cam_from_world, pose])
+        ii, jj = torch.tensor([0]), torch.tensor([1])
+        rep = reproject(poses, kf.inv_depth[None], self.intrinsics, ii, jj)
+        at_infinity = reproject(poses, torch.zeros_like(kf.inv_depth)[None], self.intrinsics, ii, jj)
         grid = pixel_grid(*self.grid_shape).reshape(-1, 2)
         moved = torch.linalg.norm(rep.coords[0] - grid, dim=-1)
-        w = weight * rep.valid[0]
-        return float((moved * w).sum() / w.sum().clamp_min(1e-9)) * self.config.grid_factor
+        parallax = torch.linalg.norm(rep.coords[0] - at_infinity.coords[0], dim=-1)
+        w = weight * rep.valid[0] * at_infinity.valid[0]
+        total = w.sum().clamp_min(1e-9)
+        f = self.config.grid_factor
+        return float((moved * w).sum() / total) * f, float((parallax * w).sum() / total) * f
 
     def _keyframe_poses_now(self) -> dict[int, np.ndarray]:
         """cam_from_world of every keyframe, those in the window as they stand now."""
@@ -363,8 +382,12 @@ class VOEngine:
         self.residual_flow_px.append(history)
         newest = self._window[-1]
         self._last_pose = newest.cam_from_world
-        if n_kf == warm:
-            self._retrack_warmup_frames()
+        if n_kf in (2, warm):
+            # After the first BA the frames tracked against constant depth are re-tracked,
+            # so the next frame's constant-velocity start is not a velocity between a frame
+            # at the old scale and a keyframe at the new one (which lost track on KITTI);
+            # after the initial graph once more, against its depths.
+            self._retrack_warmup_frames(forget=n_kf == warm)
         self.depth.after_keyframe(self)
 
     def _two_view(self, first: _Keyframe, frame_index: int, grey: np.ndarray,
@@ -378,23 +401,18 @@ class VOEngine:
         flow refines the flow the start induces, and the first start (the frame tracked
         against constant depth) can be far off. On the synthetic TUM office with DIS the
         first answer was 2.6 degrees off in rotation and 54 in direction, while the same
-        flow started from a better pose gives 0.07 and 1."""
-        rho_first = first.inv_depth
-        answer = None
-        config = self.config.two_view
-        for _ in range(1 + config.remeasure_rounds):
-            init = self._two_view_once(first, frame_index, grey, pose, rho_first, config)
-            if init is None:
-                return answer  # the earlier answer, if any, stands
-            pose, rho_first = init
-            answer = init
-            # The baseline was judged once; a refined answer is not refused for it.
-            config = replace(config, min_parallax_px=0.0)
+        flow started from a better pose gives 0.07 and 1. Every round must pass the
+        baseline test: a wrong rotation inflates the parallax it leaves (1.0 grid px
+        where the refined answer shows 0.5), so only the last answer's judgement counts."""
+        answer = (pose, first.inv_depth)
+        for _ in range(1 + self.config.two_view.remeasure_rounds):
+            answer = self._two_view_once(first, frame_index, grey, *answer)
+            if answer is None:
+                return None
         return answer
 
     def _two_view_once(self, first: _Keyframe, frame_index: int, grey: np.ndarray,
-                       pose: torch.Tensor, rho_first: torch.Tensor,
-                       config: TwoViewConfig) -> tuple[torch.Tensor, torch.Tensor] | None:
+                       pose: torch.Tensor, rho_first: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
         poses = torch.stack([first.cam_from_world, pose])
         rho = torch.stack([rho_first, rho_first])
         edge = self.measure_edge(first.grey, grey, poses, rho, torch.tensor([0]), torch.tensor([1]),
@@ -404,7 +422,7 @@ class VOEngine:
             weight = weight * first.keep.reshape(-1).numpy()
         grid = pixel_grid(*self.grid_shape).reshape(-1, 2).numpy()
         init = initialise_two_view(grid, edge.target.numpy(), weight, self._grid_intrinsics,
-                                   first.inv_depth.reshape(-1).numpy(), config)
+                                   first.inv_depth.reshape(-1).numpy(), self.config.two_view)
         if init is None:
             logger.debug("two-view initialisation degenerate at frame %d; waiting", frame_index)
             return None
@@ -415,8 +433,9 @@ class VOEngine:
         second_pose = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
         return second_pose, torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
 
-    def _retrack_warmup_frames(self) -> None:
-        """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe."""
+    def _retrack_warmup_frames(self, forget: bool) -> None:
+        """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe;
+        ``forget``: the last time (their images are dropped)."""
         by_index = {kf.frame_index: kf for kf in self._window}
         previous: tuple[int, torch.Tensor] | None = None  # (keyframe, pose) of the last frame
         for position, frame_index, grey in self._warmup_frames:
@@ -430,7 +449,8 @@ class VOEngine:
             pose, _ = self._track_against(kf, frame_index, grey, start=start.clone())
             previous = (kf_index, pose)
             self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
-        self._warmup_frames = []
+        if forget:
+            self._warmup_frames = []
         self._last_pose = self._window[-1].cam_from_world
 
     def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> tuple[float, bool]:
@@ -537,6 +557,14 @@ class VOEngine:
             raise TrackingLost("bundle adjustment produced non-finite or runaway poses")
         if not np.isfinite(residual_px) or residual_px > self.config.max_residual_px:
             raise TrackingLost(f"bundle adjustment diverged (residual {residual_px:.2f} px on the grid)")
+
+    def finish(self) -> None:
+        """End of the stream. A sequence that ends before the initial graph is complete
+        leaves frames tracked against depths (and a scale) that the later keyframes of
+        the warm-up moved: they are tracked again against their keyframes as they stand
+        (80 frames of the synthetic TUM desk at 120x160 drifted 13 mm with exact flow)."""
+        if self._warmup_frames and self._n_keyframes >= 2 and self.lost_at is None:
+            self._retrack_warmup_frames(forget=True)
 
     # ------------------------------------------------------------------ output
 

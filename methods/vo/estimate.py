@@ -33,6 +33,7 @@ def engine_estimate(engine: VOEngine, frame_stamps_s: list[float], global_ba: Gl
     frame's pose, status, keyframe depths, per-keyframe residual flow per round (NaN-padded)
     and what the flow model must say about itself; ``diagnostics`` and ``logs`` are the
     method's own additions."""
+    engine.finish()
     counts = global_bundle_adjust(engine, global_ba) if global_ba.enabled else {}
     poses, valid = engine.trajectory()
     traj = Trajectory(np.asarray(frame_stamps_s), poses, valid)

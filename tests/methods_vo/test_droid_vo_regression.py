@@ -2,10 +2,11 @@
 
 Bounds are the RTE measured when the gate was last set, with a 50 % margin, so accuracy
 cannot silently drop while small numeric differences between machines pass: 0.0158 m on
-TUM, 0.0318 m on ETH3D, 0.0620 m on EuRoC (the two-view start by MAGSAC++, re-measured
-from its own answer; before it 0.0209, 0.0156 and 0.0959 m). The tiny sequences are short
-(32 frames at 60x96-class, 0.1-1 m of path): a monocular start barely gets parallax there
-(one to three keyframes), so these bound regressions of the run path, not accuracy.
+TUM, 0.0308 m on ETH3D, 0.0620 m on EuRoC (the two-view start by MAGSAC++, waiting for
+parallax; before it 0.0209, 0.0156 and 0.0959 m). The tiny sequences are short (32 frames
+at 60x96-class, 0.1-1 m of path): the monocular start never gets its parallax there, so
+every frame is tracked against the first keyframe at constant depth, and these bound
+regressions of the run path, not accuracy.
 Accuracy is gated by tests/methods_vo/test_ladder_rungs.py on larger renders and measured
 on the bench suite.
 """

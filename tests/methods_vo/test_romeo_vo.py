@@ -57,7 +57,11 @@ def test_romeo_without_weights_or_fallback_fails_with_a_clear_message(tiny_suite
 
 
 def test_romeo_slam_runs_a_global_ba_over_all_keyframes(tiny_suite, tmp_path: Path) -> None:
-    result, record = _run(tmp_path, tiny_suite, "romeo_vo", {"global_ba": {"enabled": True}},
+    # 32 frames of 0.27 m give two keyframes at the default motion filter; half of it
+    # gives the global BA a graph to optimise (the test is about its mechanics).
+    result, record = _run(tmp_path, tiny_suite, "romeo_vo",
+                          {"global_ba": {"enabled": True},
+                           "engine": {"keyframe_min_parallax_px": 4.0, "keyframe_min_flow_px": 9.6}},
                           dataset="eth3d", sequence="synth_lab")
     assert result.state == "ok", result.message
     diagnostics = np.load(record / "diagnostics.npz")

@@ -50,8 +50,13 @@ def run_into_store(store: Path, method: str, root: Path, conf: dict | None = Non
 def tiny_store(tmp_path_factory: pytest.TempPathFactory, tum_root: Path) -> Path:
     """A store with droid_vo, gt_noisy and constant_velocity on the tiny TUM sequence."""
     store = tmp_path_factory.mktemp("store")
+    # The tiny sequence (60x80) moves 0.1 m: too little parallax for DROID-VO's two-view
+    # start, which waits for it, and less flow than the motion filter's 19.2 px (a third
+    # of the image): one keyframe, nothing to export. These tests are about the files, so
+    # it starts from constant depth, as RoMeO-VO does, and keyframes every 8 px of flow.
+    confs = {"droid_vo": {"engine": {"two_view_init": False, "keyframe_min_flow_px": 8.0}}}
     for method in ("droid_vo", "gt_noisy", "constant_velocity"):
-        run_into_store(store, method, tum_root)
+        run_into_store(store, method, tum_root, confs.get(method))
     return store
 
 

@@ -1,0 +1,74 @@
+"""The VO correctness ladder's rungs 2-4 as a CI gate, on the suite's `ladder` variant.
+
+`make bench-ladder` scores DROID-VO on the 11 bench sequences (240x320-class, 100-300
+frames); this runs the same rungs, with the same goals and the same scoring
+(harness/bench/ladder.py), on three shorter renders made for it (configs/synthetic/
+suite.yaml, variant `ladder`): KITTI-like driving (96x320, 60 frames), the ETH3D-like lab
+(240x384, 80 frames) and the TUM-like desk (240x320, 80 frames), indoor hand-held motion
+being where the engine was weakest. About three minutes on two cores. Rung 1 (BA alone)
+is test_ba_convergence.py.
+
+Rung 3 is not met indoors on these short renders (under 1 m of path, so the start weighs
+heavily): RTE 0.93 % on the lab and 0.70 % on the desk when this gate was set. Those two
+cases are strict expected failures, so the gate reports the gap and turns red the day
+they pass (then drop the mark).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from romeo_harness.bench.ladder import RUNGS, Score, bench_sequences, run_one, rung_conf
+
+SEQUENCES = ["kitti/90", "eth3d/synth_lab", "tum_rgbd/rgbd_dataset_freiburg1_synth_desk"]
+
+
+@pytest.fixture(scope="module")
+def ladder_suite(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[str, Path, str]]:
+    from romeo_harness.datasets.synthetic.suite import generate_suite
+
+    root = tmp_path_factory.mktemp("ladder_suite")
+    generate_suite("ladder", root, seed=0, workers=2)
+    return {f"{d}/{s}": (d, r, s) for d, r, s in bench_sequences(root)}
+
+
+def _run(rung: str, where: tuple[str, Path, str]) -> Score:
+    method, conf, _, _ = RUNGS[rung]
+    dataset, root, sequence = where
+    return run_one(method, rung_conf(method, conf, dataset, {}), dataset, root, sequence)
+
+
+def test_the_ladder_variant_has_the_gated_sequences(ladder_suite):
+    assert sorted(ladder_suite) == sorted(SEQUENCES)
+
+
+@pytest.mark.parametrize("sequence", SEQUENCES)
+def test_rung2_exact_oracle_flow_gives_exact_trajectory(ladder_suite, sequence):
+    """Zero-noise ORACLE correspondences: RTE under 0.1 % of the path, scale drift under 1 %."""
+    _, rte_goal, drift_goal = RUNGS["oracle-exact"][1:]
+    score = _run("oracle-exact", ladder_suite[sequence])
+    assert score.status == "ok", score
+    assert score.rte_pct < rte_goal and score.scale_drift_pct < drift_goal, score
+
+
+NOT_MET = pytest.mark.xfail(strict=True, reason="rung 3 not met indoors yet (see module docstring)")
+
+
+@pytest.mark.parametrize("sequence", [SEQUENCES[0], *(pytest.param(s, marks=NOT_MET) for s in SEQUENCES[1:])])
+def test_rung3_noisy_oracle_flow_is_carried_by_the_robust_weighting(ladder_suite, sequence):
+    """1 px of noise and one match in ten replaced by a random pixel: RTE under 0.5 %."""
+    score = _run("oracle-noisy", ladder_suite[sequence])
+    assert score.status == "ok", score
+    assert score.rte_pct < RUNGS["oracle-noisy"][2], score
+
+
+@pytest.mark.parametrize("sequence", SEQUENCES)
+def test_rung4_dis_beats_the_blind_baseline_under_one_percent(ladder_suite, sequence):
+    """DIS refining the induced flow: RTE under 1 % and below constant_velocity's."""
+    score = _run("dis", ladder_suite[sequence])
+    blind = _run("constant_velocity", ladder_suite[sequence])
+    assert score.status == "ok", score
+    assert score.rte_pct < RUNGS["dis"][2], score
+    assert score.rte_m < blind.rte_m, (score, blind)
