@@ -137,37 +137,43 @@ class _System:
 
 
 def _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth) -> _System:
-    Ji, Jj, Jr = rep.jac_i, rep.jac_j, rep.jac_rho
+    """Every block from d coords / d xi_j per pixel: d / d xi_i is that times -Adj(G_ij)
+    (:attr:`Reprojection.jac_i`), a 6 x 6 per edge, so only one (E, P, 2, 6) product is
+    ever formed and summed."""
+    Jj, Jr, A = rep.jac_j, rep.jac_rho, rep.adjoint
     m = ii.shape[0]
     dtype = r.dtype
-    WJi = (wgt[..., None] * Ji).reshape(m, 2 * p, 6)
-    WJj = (wgt[..., None] * Jj).reshape(m, 2 * p, 6)
-    Ji_f, Jj_f, r_f = Ji.reshape(m, 2 * p, 6), Jj.reshape(m, 2 * p, 6), r.reshape(m, 2 * p, 1)
-    WJi_t, WJj_t = WJi.transpose(1, 2), WJj.transpose(1, 2)
-    # Pose blocks (E, 6, 6) and gradients (E, 6), summed over pixels and both axes.
+    WJj = wgt[..., None] * Jj  # (E, P, 2, 6)
+    WJj_t = WJj.reshape(m, 2 * p, 6).transpose(1, 2)
+    Hjj = torch.bmm(WJj_t, Jj.reshape(m, 2 * p, 6))  # (E, 6, 6): Jj^T W Jj
+    g_j = torch.bmm(WJj_t, r.reshape(m, 2 * p, 1))[..., 0]  # (E, 6): Jj^T W r
+    A_t = A.transpose(1, 2)
+    Hij = -A_t @ Hjj  # Ji^T W Jj
     B = torch.zeros(n, n, 6, 6, dtype=dtype)
-    B.index_put_((ii, ii), torch.bmm(WJi_t, Ji_f), accumulate=True)
-    Hij = torch.bmm(WJi_t, Jj_f)
+    B.index_put_((ii, ii), -Hij @ A, accumulate=True)  # Ji^T W Ji = A^T Hjj A
     B.index_put_((ii, jj), Hij, accumulate=True)
     B.index_put_((jj, ii), Hij.transpose(1, 2), accumulate=True)
-    B.index_put_((jj, jj), torch.bmm(WJj_t, Jj_f), accumulate=True)
+    B.index_put_((jj, jj), Hjj, accumulate=True)
     g_pose = torch.zeros(n, 6, dtype=dtype)
-    g_pose.index_add_(0, ii, torch.bmm(WJi_t, r_f)[..., 0])
-    g_pose.index_add_(0, jj, torch.bmm(WJj_t, r_f)[..., 0])
+    g_pose.index_add_(0, ii, -(A_t @ g_j[..., None])[..., 0])
+    g_pose.index_add_(0, jj, g_j)
     if not update_depth:
         return _System(B, g_pose, None, None, None)
+    wJr = wgt * Jr  # (E, P, 2)
     C = torch.zeros(n, p, dtype=dtype)
-    C.index_add_(0, ii, (wgt * Jr * Jr).sum(-1))
+    C.index_add_(0, ii, (wJr * Jr).sum(-1))
     g_rho = torch.zeros(n, p, dtype=dtype)
-    g_rho.index_add_(0, ii, (wgt * Jr * r).sum(-1))
+    g_rho.index_add_(0, ii, (wJr * r).sum(-1))
     if depth_prior is not None:
         rho_flat = rho.reshape(n, p)
         jac_d = -1.0 / rho_flat**2  # d(1/rho)/d rho
         w_d = depth_prior.weight.reshape(n, p)
         C = C + w_d * jac_d**2
         g_rho = g_rho + w_d * jac_d * (depth_prior.depth.reshape(n, p) - 1.0 / rho_flat)
-    coupling = _Coupling.build(n, p, ii, jj, WJi.reshape(m, p, 2, 6), WJj.reshape(m, p, 2, 6), Jr)
-    return _System(B, g_pose, C, g_rho, coupling)
+    # (E, P, 6) pose-depth coupling rows: Jr^T W Jj, and for pose i that times -A.
+    other = wJr[..., 0, None] * Jj[..., 0, :] + wJr[..., 1, None] * Jj[..., 1, :]
+    own = -torch.bmm(other, A)
+    return _System(B, g_pose, C, g_rho, _Coupling.build(n, ii, jj, own, other))
 
 
 def _step(system: _System, poses, rho, free, damping: float, config: BAConfig, update_depth: bool):
@@ -224,52 +230,60 @@ def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str) -> floa
 
 @dataclass(frozen=True)
 class _Coupling:
-    """The pose-depth coupling E, stored per keyframe and per edge instead of densely.
+    """The pose-depth coupling E, stored per keyframe as its few non-zero columns.
 
-    The inverse depths of keyframe i couple to pose i (through every edge leaving i,
-    summed in ``own``) and to pose j of each edge i -> j (``other``). Products with E are
-    then sums over these (P, 6) blocks, so the Schur complement costs O(edges^2 / K * P)
-    instead of O(K^3 P).
+    The inverse depths of keyframe k couple to pose k (through every edge leaving k) and
+    to the target pose of each edge leaving k, nothing else. Keyframe k's block of E is
+    then ``rows[k]`` (P, 6 S): one 6-column slot for pose k and one per outgoing edge
+    (padded with zero slots to the largest out-degree S), and ``pose_of_slot[k]`` names
+    the pose of each slot (padding: the dummy pose N). Every product with E is one
+    batched matrix product over keyframes and one scatter over slots, with no loop over
+    edges or pairs of edges.
     """
 
     n: int
-    ii: torch.Tensor  # (E,)
-    jj: torch.Tensor  # (E,)
-    own: torch.Tensor  # (N, P, 6): d(normal eqs)/(pose i, rho_i)
-    other: torch.Tensor  # (E, P, 6): (pose jj[e], rho of ii[e])
+    rows: torch.Tensor  # (N, P, 6 S)
+    pose_of_slot: torch.Tensor  # (N, S) long, N for padding
 
     @staticmethod
-    def build(n, p, ii, jj, WJi, WJj, Jr) -> "_Coupling":
-        own = torch.zeros(n, p, 6, dtype=Jr.dtype)
-        own.index_add_(0, ii, (WJi * Jr[..., None]).sum(2))
-        other = (WJj * Jr[..., None]).sum(2)
-        return _Coupling(n, ii, jj, own, other)
+    def build(n, ii, jj, own, other) -> "_Coupling":
+        """``own`` (E, P, 6): an edge's rows for its source pose ii; ``other``: for jj."""
+        m, p, _ = other.shape
+        slot = torch.zeros(m, dtype=torch.long)  # 1 + rank of the edge among ii's edges
+        seen: dict[int, int] = {}
+        for e, i in enumerate(ii.tolist()):
+            seen[i] = seen.get(i, 0) + 1
+            slot[e] = seen[i]
+        n_slots = 1 + max(seen.values(), default=0)
+        blocks = torch.zeros(n, n_slots, p, 6, dtype=other.dtype)
+        blocks[:, 0].index_add_(0, ii, own)
+        blocks[ii, slot] = other
+        pose_of_slot = torch.full((n, n_slots), n, dtype=torch.long)
+        pose_of_slot[:, 0] = torch.arange(n)
+        pose_of_slot[ii, slot] = jj
+        rows = blocks.permute(0, 2, 1, 3).reshape(n, p, 6 * n_slots)
+        return _Coupling(n, rows, pose_of_slot)
 
     def schur(self, C_inv: torch.Tensor) -> torch.Tensor:
         """(N, N, 6, 6) blocks of E C^-1 E^T."""
-        n = self.n
-        out = torch.zeros(n, n, 6, 6, dtype=C_inv.dtype)
-        own_w = self.own * C_inv[..., None]
-        keyframes = torch.arange(n)
-        out.index_put_((keyframes, keyframes), torch.bmm(own_w.transpose(1, 2), self.own), accumulate=True)
-        cross = torch.bmm(own_w[self.ii].transpose(1, 2), self.other)  # (E, 6, 6): (i, j)
-        out.index_put_((self.ii, self.jj), cross, accumulate=True)
-        out.index_put_((self.jj, self.ii), cross.transpose(1, 2), accumulate=True)
-        # Pairs of edges leaving the same keyframe couple their target poses.
-        e1, e2 = torch.nonzero(self.ii[:, None] == self.ii[None, :], as_tuple=True)
-        other_w = self.other * C_inv[self.ii][..., None]
-        pair = torch.bmm(other_w[e1].transpose(1, 2), self.other[e2])
-        out.index_put_((self.jj[e1], self.jj[e2]), pair, accumulate=True)
-        return out
+        n, s = self.n, self.pose_of_slot.shape[1]
+        per_kf = torch.bmm((self.rows * C_inv[..., None]).transpose(1, 2), self.rows)  # (N, 6S, 6S)
+        per_kf = per_kf.reshape(n, s, 6, s, 6).permute(0, 1, 3, 2, 4)
+        out = torch.zeros(n + 1, n + 1, 6, 6, dtype=C_inv.dtype)
+        rows = self.pose_of_slot[:, :, None].expand(n, s, s)
+        cols = self.pose_of_slot[:, None, :].expand(n, s, s)
+        out.index_put_((rows, cols), per_kf, accumulate=True)
+        return out[:n, :n]
 
     def apply(self, x: torch.Tensor) -> torch.Tensor:
         """E @ x for x over inverse depths (N, P) -> (N, 6)."""
-        out = torch.einsum("kpd,kp->kd", self.own, x)
-        out.index_add_(0, self.jj, torch.einsum("epd,ep->ed", self.other, x[self.ii]))
-        return out
+        n, s = self.n, self.pose_of_slot.shape[1]
+        per_slot = torch.bmm(x[:, None, :], self.rows).reshape(n * s, 6)
+        out = torch.zeros(n + 1, 6, dtype=x.dtype).index_add_(0, self.pose_of_slot.reshape(-1), per_slot)
+        return out[:n]
 
     def apply_transpose(self, dxi: torch.Tensor) -> torch.Tensor:
         """E^T @ dxi for pose updates (N, 6) -> (N, P)."""
-        out = torch.einsum("kpd,kd->kp", self.own, dxi)
-        out.index_add_(0, self.ii, torch.einsum("epd,ed->ep", self.other, dxi[self.jj]))
-        return out
+        padded = torch.cat([dxi, torch.zeros(1, 6, dtype=dxi.dtype)])
+        per_kf = padded[self.pose_of_slot].reshape(self.n, -1, 1)  # (N, 6S, 1)
+        return torch.bmm(self.rows, per_kf)[..., 0]

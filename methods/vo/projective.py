@@ -34,9 +34,17 @@ class Reprojection:
     coords: torch.Tensor  # (E, P, 2) projected pixel coordinates in j
     valid: torch.Tensor  # (E, P) bool: in front of camera j
     z: torch.Tensor  # (E, P) z' = rho_i Z_j: the point's depth in j over its depth in i
-    jac_i: torch.Tensor | None = None  # (E, P, 2, 6) d coords / d xi_i (left perturbation)
-    jac_j: torch.Tensor | None = None  # (E, P, 2, 6)
+    jac_j: torch.Tensor | None = None  # (E, P, 2, 6) d coords / d xi_j (left perturbation)
     jac_rho: torch.Tensor | None = None  # (E, P, 2)
+    adjoint: torch.Tensor | None = None  # (E, 6, 6) Adj(G_ij): jac_i = -jac_j Adj(G_ij)
+
+    @property
+    def jac_i(self) -> torch.Tensor:
+        """(E, P, 2, 6) d coords / d xi_i. A left perturbation of G_i acts as G_ij <- G_ij
+        Exp(-xi_i) = Exp(-Adj(G_ij) xi_i) G_ij, so it is jac_j times -Adj(G_ij); the BA
+        uses that product per edge (6 x 6) and never forms this per pixel."""
+        e, p = self.jac_j.shape[:2]
+        return -torch.bmm(self.jac_j.reshape(e, p * 2, 6), self.adjoint).reshape(e, p, 2, 6)
 
 
 def reproject(
@@ -58,38 +66,35 @@ def reproject(
     n, h, w = inv_depth.shape
     fx, fy, cx, cy = intrinsics.unbind()
     uv = pixel_grid(h, w, inv_depth.dtype).reshape(-1, 2)
-    x_n = (uv[:, 0] - cx) / fx
-    y_n = (uv[:, 1] - cy) / fy
+    bearing = torch.stack([(uv[:, 0] - cx) / fx, (uv[:, 1] - cy) / fy, torch.ones_like(uv[:, 0])], -1)
     rho = inv_depth.reshape(n, -1)[ii]  # (E, P)
     G_ij = cam_from_world[jj] @ se3_inverse(cam_from_world[ii])  # (E, 4, 4)
     R, t = G_ij[:, :3, :3], G_ij[:, :3, 3]
-    X = torch.stack([x_n.expand_as(rho), y_n.expand_as(rho), torch.ones_like(rho)], -1)  # (E, P, 3)
-    Xp = X @ R.transpose(1, 2) + t[:, None, :] * rho[..., None]  # (E, P, 3)
+    Xp = torch.matmul(bearing, R.transpose(1, 2)) + t[:, None, :] * rho[..., None]  # (E, P, 3)
     z = Xp[..., 2]
     valid = z > MIN_DEPTH
-    z_safe = torch.where(valid, z, torch.ones_like(z))
-    u = fx * Xp[..., 0] / z_safe + cx
-    v = fy * Xp[..., 1] / z_safe + cy
-    coords = torch.stack([u, v], -1)
+    inv_z = torch.where(valid, z, torch.ones_like(z)).reciprocal()
+    x, y = Xp[..., 0] * inv_z, Xp[..., 1] * inv_z  # normalised coordinates in j
+    coords = torch.stack([fx * x + cx, fy * y + cy], -1)
     if not jacobians:
         return Reprojection(coords, valid, z)
     # Closed-form d(u, v)/d xi_j for a left perturbation of G_j, xi = (v, w):
     # dX'/dv = rho I and dX'/dw = -hat(X'), chained with the pinhole derivative.
-    x, y = Xp[..., 0] / z_safe, Xp[..., 1] / z_safe  # normalised coordinates in j
-    inv_z = 1.0 / z_safe
-    zero = torch.zeros_like(z)
-    jac_j = torch.stack(
-        [
-            torch.stack([fx * rho * inv_z, zero, -fx * rho * x * inv_z, -fx * x * y, fx * (1 + x * x), -fx * y], -1),
-            torch.stack([zero, fy * rho * inv_z, -fy * rho * y * inv_z, -fy * (1 + y * y), fy * x * y, fy * x], -1),
-        ],
-        -2,
-    )  # (E, P, 2, 6)
-    # Left perturbation of G_i acts as G_ij <- G_ij Exp(-xi_i) = Exp(-Adj(G_ij) xi_i) G_ij.
     e, p = rho.shape
-    jac_i = -torch.bmm(jac_j.reshape(e, p * 2, 6), se3_adjoint(G_ij)).reshape(e, p, 2, 6)
+    rho_z = rho * inv_z
+    jac_j = torch.zeros(e, p, 2, 6, dtype=inv_depth.dtype)
+    jac_j[..., 0, 0] = fx * rho_z
+    jac_j[..., 0, 2] = -fx * rho_z * x
+    jac_j[..., 0, 3] = -fx * x * y
+    jac_j[..., 0, 4] = fx * (1 + x * x)
+    jac_j[..., 0, 5] = -fx * y
+    jac_j[..., 1, 1] = fy * rho_z
+    jac_j[..., 1, 2] = -fy * rho_z * y
+    jac_j[..., 1, 3] = -fy * (1 + y * y)
+    jac_j[..., 1, 4] = fy * x * y
+    jac_j[..., 1, 5] = fy * x
     # d X'/d rho = t: chained with the pinhole derivative.
     jac_rho = torch.stack(
         [fx * inv_z * (t[:, None, 0] - x * t[:, None, 2]), fy * inv_z * (t[:, None, 1] - y * t[:, None, 2])], -1
     )  # (E, P, 2)
-    return Reprojection(coords, valid, z, jac_i, jac_j, jac_rho)
+    return Reprojection(coords, valid, z, jac_j, jac_rho, se3_adjoint(G_ij))
