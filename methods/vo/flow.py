@@ -14,7 +14,9 @@ by the current poses and depths: ``p*_ij = refine(p + induced)`` and a confidenc
 
 from __future__ import annotations
 
+import os
 from abc import ABC, abstractmethod
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import cv2
@@ -80,9 +82,25 @@ def _within(coords: np.ndarray, width: int, height: int, margin: float) -> np.nd
             & (coords[..., 1] >= margin) & (coords[..., 1] <= height - 1 - margin))
 
 
-def _gradient_magnitude(image: np.ndarray) -> np.ndarray:
-    gy, gx = np.gradient(cv2.GaussianBlur(image, (3, 3), 0))
+def _gradient_magnitude_at(image: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """|grad| of the 3x3-blurred image at pixels rows x cols, as ``np.gradient`` gives it
+    (central differences, one-sided at the border), computed only there."""
+    blurred = cv2.GaussianBlur(image, (3, 3), 0)
+    h, w = image.shape
+    up, down = np.maximum(rows - 1, 0), np.minimum(rows + 1, h - 1)
+    left, right = np.maximum(cols - 1, 0), np.minimum(cols + 1, w - 1)
+    gy = (blurred[down][:, cols] - blurred[up][:, cols]) / (down - up)[:, None]
+    gx = (blurred[rows][:, right] - blurred[rows][:, left]) / (right - left)[None, :]
     return np.hypot(gx, gy)
+
+
+def grid_centre_taps(size: int, factor: int) -> tuple[np.ndarray, np.ndarray]:
+    """The two fine pixels a bilinear read at each grid centre factor (u + 0.5) - 0.5
+    falls between (the last clamped to the image), and their weights: (n, 2) each."""
+    x = factor * (np.arange(size // factor) + 0.5) - 0.5
+    x0 = np.floor(x).astype(np.int64)
+    frac = (x - x0).astype(np.float32)
+    return np.stack([x0, np.minimum(x0 + 1, size - 1)], 1), np.stack([1 - frac, frac], 1)
 
 
 def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
@@ -91,6 +109,26 @@ def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
         field, coords[..., 0].astype(np.float32), coords[..., 1].astype(np.float32),
         cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE,
     )
+
+
+_SECOND_THREAD: ThreadPoolExecutor | None = None
+
+
+def _second_thread() -> ThreadPoolExecutor:
+    """One worker thread shared by every DIS flow of the process, made on first use."""
+    global _SECOND_THREAD
+    if _SECOND_THREAD is None:
+        _SECOND_THREAD = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dis-backward")
+    return _SECOND_THREAD
+
+
+def _forget_second_thread() -> None:
+    """A forked child has no copy of the parent's threads: it makes its own."""
+    global _SECOND_THREAD
+    _SECOND_THREAD = None
+
+
+os.register_at_fork(after_in_child=_forget_second_thread)
 
 
 @dataclass(frozen=True)
@@ -102,7 +140,10 @@ class DisFlowConfig:
 
 
 class DisFlow(FlowModel):
-    """Classical flow: DIS on (i, j warped by the induced flow), residual composed back."""
+    """Classical flow: DIS on (i, j warped by the induced flow), residual composed back.
+
+    DIS itself runs single-threaded, so the forward and the backward flow run side by
+    side (each with its own DIS instance: one is not safe to share between threads)."""
 
     name = "dis"
 
@@ -116,22 +157,34 @@ class DisFlow(FlowModel):
         if config.preset not in self._PRESETS:
             raise ValueError(f"DIS preset must be one of {sorted(self._PRESETS)}, got {config.preset!r}")
         self.config = config
-        self._dis = cv2.DISOpticalFlow_create(self._PRESETS[config.preset])
+        self._dis = [cv2.DISOpticalFlow_create(self._PRESETS[config.preset]) for _ in range(2)]
 
-    def _flow(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return self._dis.calc(_normalised_u8(a), _normalised_u8(b), None)
+    def _both_ways(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """DIS a -> b and b -> a, concurrently (OpenCV releases the GIL)."""
+        a8, b8 = _normalised_u8(a), _normalised_u8(b)
+        backward = _second_thread().submit(self._dis[1].calc, b8, a8, None)
+        return self._dis[0].calc(a8, b8, None), backward.result()
 
-    def predict(self, image_i, image_j, induced_px, edge):
+    def __getstate__(self) -> dict:
+        """Picklable (process executors): the DIS instances are rebuilt."""
+        return {"config": self.config}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["config"])
+
+    def _measure(self, image_i, image_j, induced_px, rows, cols):
+        """Targets and confidences at fine pixels rows x cols of image i."""
         h, w = image_i.shape
         warped_j = _sample(image_j, induced_px)  # j resampled onto i's grid
-        forward = self._flow(image_i, warped_j)  # residual motion on i's grid
-        backward = self._flow(warped_j, image_i)
-        grid = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1).astype(np.float32)
-        landing = grid + forward
+        forward, backward = self._both_ways(image_i, warped_j)  # residual motion on i's grid
+        forward = forward[rows][:, cols]
+        pixels = np.stack(np.meshgrid(cols, rows), -1).astype(np.float32)
+        landing = pixels + forward
         fb_error = np.linalg.norm(forward + _sample(backward, landing), axis=-1)
         target = _sample(induced_px.astype(np.float32), landing)  # compose: induced(p + residual)
         # Texture must exist on both sides: a blank or washed-out frame j matches anything.
-        texture = np.minimum(_gradient_magnitude(image_i), _gradient_magnitude(warped_j))
+        texture = np.minimum(_gradient_magnitude_at(image_i, rows, cols),
+                             _gradient_magnitude_at(warped_j, rows, cols))
         texture_conf = texture**2 / (texture**2 + self.config.texture_tau**2)
         conf = np.exp(-((fb_error / self.config.fb_sigma_px) ** 2)) * texture_conf
         b = self.config.border_px
@@ -140,16 +193,30 @@ class DisFlow(FlowModel):
         # target is the induced flow clamped at i's border: at a too small forward motion
         # that confidently says "less expansion", and the scale shrinks keyframe after
         # keyframe), and the target in j.
-        inside = (
-            _within(target, w, h, b) & _within(induced_px, w, h, 0) & _within(landing, w, h, 0)
-        )
-        return FlowPrediction(target.astype(np.float32), (conf * inside).astype(np.float32))
+        inside = (_within(target, w, h, b) & _within(induced_px[rows][:, cols], w, h, 0)
+                  & _within(landing, w, h, 0))
+        return target.astype(np.float32), (conf * inside).astype(np.float32)
+
+    def predict(self, image_i, image_j, induced_px, edge):
+        h, w = image_i.shape
+        return FlowPrediction(*self._measure(image_i, image_j, induced_px, np.arange(h), np.arange(w)))
 
     def predict_grid(self, image_i, image_j, induced_px, edge, factor):
         """The dense answer read at the grid's own pixel centres, not averaged over blocks:
         a block mean mixes two surfaces at every depth edge, a bias the BA turns into
-        scale drift."""
-        return sample_at_grid(self.predict(image_i, image_j, induced_px, edge), factor)
+        scale drift. Equal to :func:`sample_at_grid` of :meth:`predict`, but everything
+        after DIS is computed only at the fine pixels those reads touch (4 per cell)."""
+        h, w = image_i.shape
+        (rows, wy), (cols, wx) = grid_centre_taps(h, factor), grid_centre_taps(w, factor)
+        target, conf = self._measure(image_i, image_j, induced_px, rows.reshape(-1), cols.reshape(-1))
+        hc, wc = rows.shape[0], cols.shape[0]
+        weights = (wy[:, :, None, None] * wx[None, None, :, :])  # (hc, 2, wc, 2)
+
+        def at_centres(field):
+            tapped = field.reshape(hc, 2, wc, 2, *field.shape[2:])
+            return np.einsum("yaxb...,yaxb->yx...", tapped, weights)
+
+        return (at_centres(target).astype(np.float64) + 0.5) / factor - 0.5, at_centres(conf)
 
 
 @dataclass(frozen=True)
