@@ -4,7 +4,7 @@ PY := .venv/bin/python
 STAMP := .venv/.installed
 
 .PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
-	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder clean-venv
+	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real clean-venv
 
 setup: $(STAMP)
 
@@ -161,6 +161,12 @@ bench-metrics: $(STAMP)
 
 bench-vo: $(STAMP)
 	$(PY) -m romeo_harness.bench.vo --out reports/bench/vo.md
+
+# Rung 5 of the ladder: DROID-VO (DIS) beside constant_velocity on the real sequences with
+# ground truth under ../shared/data (KITTI 00 0-149, TUM fr3/teddy, TUM fr1/rpy):
+# reports/bench/real.md (~5 min).
+bench-real: $(STAMP)
+	$(PY) -m romeo_harness.bench.real --out reports/bench/real.md
 
 clean-venv:
 	rm -rf .venv

@@ -108,22 +108,29 @@ def bench_sequences(suite_root: Path) -> list[tuple[str, Path, str]]:
     return out
 
 
-def run_one(method: str, conf: dict, dataset: str, root: Path, sequence: str,
-            max_frames: int | None = None) -> Score:
+def run_estimate(method: str, conf: dict, dataset: str, root: Path, sequence: str,
+                 options: dict | None = None) -> tuple[Any, Any, FrameTimer, float]:
     """Run a method on one sequence in this process (the runner's frame loop, without a
-    record) and score its valid poses against GT."""
-    options = {"max_frames": max_frames} if max_frames else {}
-    seq = dataset_class(dataset)(root, **options).load(sequence)
+    record): (sequence, estimate, its frame timer, wall seconds)."""
+    seq = dataset_class(dataset)(root, **(options or {})).load(sequence)
     vo = build_method(method, resolve_method_conf(method, conf))
+    timer = FrameTimer()
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as work:
         info = SequenceInfo(dataset=dataset_key(dataset), name=sequence, n_frames=len(seq),
                             environment=seq.environment, trial=0, work_dir=Path(work),
                             frame_paths=tuple(seq.frame_paths), gt=seq.gt if vo.uses_ground_truth else None)
-        estimate = run_method(vo, seq, info, FrameTimer())
-    seconds = time.perf_counter() - started
+        estimate = run_method(vo, seq, info, timer)
     if estimate.trajectory is None:
         raise RuntimeError(f"{method} on {dataset}/{sequence}: {estimate.status.message}")
+    return seq, estimate, timer, time.perf_counter() - started
+
+
+def run_one(method: str, conf: dict, dataset: str, root: Path, sequence: str,
+            max_frames: int | None = None) -> Score:
+    """:func:`run_estimate`, scored against GT over its valid poses."""
+    options = {"max_frames": max_frames} if max_frames else {}
+    seq, estimate, _, seconds = run_estimate(method, conf, dataset, root, sequence, options)
     path, rte_m, rte_pct, drift = score(seq.gt, estimate.trajectory)
     return Score(dataset, sequence, estimate.status.state, estimate.status.lost_at_frame,
                  path, rte_m, rte_pct, drift, seconds)

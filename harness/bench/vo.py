@@ -1,10 +1,14 @@
-"""``make bench-vo``: DROID-VO speed and memory per flow model, and where the time goes.
+"""``make bench-vo``: the VO methods' speed and memory on this machine, and where the time goes.
 
-Runs droid_vo through the runner (which times every frame and reads peak memory) on the
-synthetic bench TUM-layout sequence (240x320) for each flow model, ``--repeats`` times,
-and reports medians; then profiles one run of the classical flow to name the hot spots.
-The real TUM fr1/rpy frames (30 images in the samples) are run once for the RPE rotation
-error against ground truth. Writes reports/bench/vo.md.
+Runs each configuration through the runner (which times every frame and reads peak
+memory) on the synthetic bench TUM-layout sequence (240x320, 200 frames), ``--repeats``
+times, and reports medians against the speed goals: DROID-VO with the classical flow 10
+FPS, RoMeO-VO 7, RoMeO-VO-fast 15 (the paper's RTX-3090 figures on TUM-RGBD are 10.77 /
+7.65 / 20.57). Memory: the process's peak RSS at frame 100 and at the last frame (flat =
+bounded by the window). Then DROID-VO on the real KITTI 00 frames 0-149 at the configured
+512x320 and at 256x160 (a quarter of the pixels): FPS, and how the time per frame grows
+with the pixel count. Last, a profile of one classical-flow run names the hot spots.
+Writes reports/bench/vo.md.
 """
 
 from __future__ import annotations
@@ -17,35 +21,55 @@ import platform
 import pstats
 import statistics
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.run.config_files import real_data_root
+from romeo_harness.run.dataset_config import load_dataset_config
+from romeo_harness.run.experiment import method_entry
 from romeo_harness.run.job import single_job
 from romeo_harness.run.record import read_record
 from romeo_harness.run.runner import execute_job
 
 SEQUENCE = "rgbd_dataset_freiburg1_synth_office"
-FLOW_CONFIGS = {
-    "dis (classical)": {"flow": {"model": "dis"}},
-    "oracle (ORACLE: GT + 0.5 px noise)": {"flow": {"model": "oracle"}},
+METHOD_CONFIGS = Path("configs/methods")
+# name: (method, conf or a configs/methods tag, FPS goal)
+CONFIGURATIONS = {
+    "DROID-VO, dis (classical)": ("droid_vo", {"flow": {"model": "dis"}}, 10.0),
+    "DROID-VO, oracle (ORACLE: GT + 0.5 px noise)": ("droid_vo", {"flow": {"model": "oracle"}}, None),
     # The DROID update operator with RANDOM weights: its speed only, its accuracy is no one's.
-    "learned (DROID network, RANDOM weights: speed only)": {"flow": {"model": "learned"}},
+    "DROID-VO, learned (DROID network, RANDOM weights: speed only)": ("droid_vo", {"flow": {"model": "learned"}}, None),
+    "RoMeO-VO [ORACLE prior]": ("romeo_vo", "romeo_vo", 7.0),
+    "RoMeO-VO-fast [ORACLE prior]": ("romeo_vo", "romeo_vo_fast", 15.0),
 }
+RSS_FRAME = 100
+KITTI = ("real-sequences/kitti_odometry", "00", {"camera": "image_0", "stride": 1})
+KITTI_SIZES = ((512, 320), (256, 160))
+WINDOW_FULL_FRAME = 50  # KITTI makes a keyframe of nearly every frame: the window is full from here
 
 
-def _run(root: Path, conf: dict, out: Path, dataset: str = "tum_rgbd", sequence: str = SEQUENCE,
-         options: dict | None = None) -> tuple[dict, dict]:
-    job = single_job("droid_vo", conf, dataset, root, sequence, out, options=options)
-    result = execute_job(job)
-    record = read_record(result.record_dir)
-    return dict(record.metrics), dict(record.timing)
+@dataclass(frozen=True)
+class Run:
+    metrics: dict
+    timing: dict
+
+
+def _conf(spec: dict | str, dataset: str) -> dict:
+    return spec if isinstance(spec, dict) else method_entry(spec, [METHOD_CONFIGS]).conf_for(dataset)
+
+
+def _run(method: str, conf: dict, dataset: str, root: Path, sequence: str, out: Path,
+         options: dict | None = None) -> Run:
+    job = single_job(method, conf, dataset, root, sequence, out, options=options)
+    record = read_record(execute_job(job).record_dir)
+    return Run(dict(record.metrics), dict(record.timing))
 
 
 def _profile(root: Path, out: Path, top: int = 12) -> str:
     profiler = cProfile.Profile()
     profiler.enable()
-    _run(root, FLOW_CONFIGS["dis (classical)"], out)
+    _run("droid_vo", {"flow": {"model": "dis"}}, "tum_rgbd", root, SEQUENCE, out)
     profiler.disable()
     stream = text_io.StringIO()
     pstats.Stats(profiler, stream=stream).sort_stats("tottime").print_stats(top)
@@ -54,60 +78,83 @@ def _profile(root: Path, out: Path, top: int = 12) -> str:
     return "\n".join(lines[start: start + top + 1])
 
 
-def run(suite_root: Path, real_root: Path, out: Path, repeats: int) -> str:
-    root = suite_root / "tum_rgbd"
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for name, conf in FLOW_CONFIGS.items():
-            fps, mem, rte, ate = [], [], [], []
-            for k in range(repeats):
-                metrics, timing = _run(root, conf, Path(tmp) / f"{len(rows)}_{k}")
-                fps.append(timing["fps"])
-                mem.append(timing["peak_rss_mb"])
-                rte.append(metrics.get("rte_rmse_m"))
-                ate.append(metrics.get("ate_rmse_m"))
-            speed_only = "RANDOM" in name or None in rte
-            rows.append((name, statistics.median(fps), min(fps), max(fps), statistics.median(mem),
-                         None if speed_only else statistics.median(rte),
-                         None if speed_only else statistics.median(ate), metrics.get("n_frames")))
-        profile = _profile(root, Path(tmp) / "profile")
-        rpy_dir = real_root / "tum_rgbd"
-        rpy = None
-        if (rpy_dir / "rgbd_dataset_freiburg1_rpy").is_dir():
-            # The dataset YAML's preprocessing (DROID: undistort, resize, crop to 320x240),
-            # every frame (stride 1) of the 30 that exist.
-            from romeo_harness.run.dataset_config import load_dataset_config
+def _rss_at(timing: dict, frame: int) -> float | None:
+    series = timing.get("per_frame_peak_rss_mb") or []
+    return series[min(frame, len(series)) - 1] if series else None
 
-            options = load_dataset_config("tum_rgbd", {"max_frames": 30, "stride": 1}).options
-            rpy, rpy_timing = _run(rpy_dir, {}, Path(tmp) / "rpy", sequence="rgbd_dataset_freiburg1_rpy",
-                                   options=options)
+
+def _mb(value: float | None) -> str:
+    return "--" if value is None else f"{value:.0f}"
+
+
+def synthetic_rows(root: Path, tmp: Path, repeats: int) -> list[str]:
+    lines = ["| configuration | frames | FPS median | FPS min..max | goal | peak RSS (MB) "
+             f"| RSS at frame {RSS_FRAME} (MB) | RSS at last frame (MB) | RTE (m) | ATE (m) |",
+             "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|"]
+    for k, (name, (method, spec, goal)) in enumerate(CONFIGURATIONS.items()):
+        runs = [_run(method, _conf(spec, "tum_rgbd"), "tum_rgbd", root, SEQUENCE, tmp / f"{k}_{r}")
+                for r in range(repeats)]
+        fps = [run.timing["fps"] for run in runs]
+        median = statistics.median(fps)
+        middle = sorted(runs, key=lambda run: run.timing["fps"])[len(runs) // 2]
+        speed_only = "RANDOM" in name or middle.metrics.get("rte_rmse_m") is None
+        accuracy = "-- | --" if speed_only else (f"{middle.metrics['rte_rmse_m']:.4f} | "
+                                                f"{middle.metrics['ate_rmse_m']:.4f}")
+        verdict = "--" if goal is None else f"{goal:g}: {'met' if median >= goal else 'not met'}"
+        n = middle.metrics.get("n_frames", len(middle.timing["per_frame_s"]))
+        lines.append(f"| {name} | {n} | {median:.2f} | {min(fps):.2f}..{max(fps):.2f} | {verdict} "
+                     f"| {_mb(middle.timing['peak_rss_mb'])} | {_mb(_rss_at(middle.timing, RSS_FRAME))} "
+                     f"| {_mb(_rss_at(middle.timing, 10**9))} | {accuracy} |")
+    return lines
+
+
+def kitti_rows(data: Path, tmp: Path) -> list[str]:
+    folder, sequence, options = KITTI
+    root = data / folder
+    if not root.is_dir():
+        return [f"(skipped: {root} not found)"]
+    lines = ["| size | pixels | frames | FPS | median s per frame (frames >= "
+             f"{WINDOW_FULL_FRAME}) | peak RSS (MB) | RTE (m) | path (m) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    per_frame = {}
+    for width, height in KITTI_SIZES:
+        dataset_options = load_dataset_config("kitti", {**options, "resize": [width, height]}).options
+        run = _run("droid_vo", {"flow": {"model": "dis"}}, "kitti", root, sequence,
+                   tmp / f"kitti_{width}", options=dataset_options)
+        per_frame[(width, height)] = statistics.median(run.timing["per_frame_s"][WINDOW_FULL_FRAME:])
+        lines.append(f"| {width}x{height} | {width * height} | {len(run.timing['per_frame_s'])} "
+                     f"| {run.timing['fps']:.2f} | {per_frame[(width, height)]:.3f} "
+                     f"| {_mb(run.timing['peak_rss_mb'])} | {run.metrics.get('rte_rmse_m', float('nan')):.3f} "
+                     f"| {run.metrics.get('ref_path_length_m', float('nan')):.1f} |")
+    (big, small) = KITTI_SIZES
+    time_ratio = per_frame[big] / per_frame[small]
+    pixel_ratio = (big[0] * big[1]) / (small[0] * small[1])
+    lines += ["", f"Time per frame grows {time_ratio:.2f}x for {pixel_ratio:.0f}x the pixels "
+              f"({'no faster' if time_ratio <= pixel_ratio else 'faster'} than the pixel count)."]
+    return lines
+
+
+def run(suite_root: Path, data: Path, out: Path, repeats: int) -> str:
+    import torch
+
+    root = suite_root / "tum_rgbd"
+    with tempfile.TemporaryDirectory() as work:
+        tmp = Path(work)
+        synthetic = synthetic_rows(root, tmp, repeats)
+        kitti = kitti_rows(data, tmp)
+        profile = _profile(root, tmp / "profile")
     lines = [
-        "# DROID-VO on this machine: speed, memory, profile",
-        "",
+        "# VO methods on this machine: speed, memory, profile", "",
         "Generated by `make bench-vo`; never edited by hand.",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, torch threads as the runner sets them; "
-        f"Python {platform.python_version()}.",
-        f"Sequence: synthetic bench `tum_rgbd/{SEQUENCE}` (240x320); {repeats} runs per flow model; "
-        "FPS = frames / total time in the method's hooks, measured by the runner.",
-        "",
-        "| flow model | frames | FPS median | FPS min..max | peak RSS (MB) | RTE (m) | ATE (m) |",
-        "|---|---:|---:|---:|---:|---:|---:|",
-    ]
-    for name, fps, lo, hi, mem, rte, ate, n in rows:
-        accuracy = "-- | --" if rte is None else f"{rte:.4f} | {ate:.4f}"
-        lines.append(f"| {name} | {n} | {fps:.2f} | {lo:.2f}..{hi:.2f} | {mem:.0f} | {accuracy} |")
-    lines += ["", "## Where the time goes (one classical-flow run, by own time)", "", "```", profile, "```", ""]
-    if rpy is not None:
-        lines += [
-            "## Real TUM fr1/rpy (the 30 sample frames, 320x240 after DROID's undistort/resize/crop)",
-            "",
-            f"status {rpy['status']}, {rpy['n_frames']} frames, RPE rotation (1 frame) RMSE "
-            f"{rpy['rpe_rot_rmse_deg']:.3f} deg, mean {rpy['rpe_rot_mean_deg']:.3f} deg; "
-            f"RTE {rpy['rte_rmse_m']:.4f} m; {rpy_timing['fps']:.2f} FPS.",
-            "",
-        ]
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, torch threads {torch.get_num_threads()}; "
+        f"Python {platform.python_version()}. One run at a time.", "",
+        f"## Synthetic bench `tum_rgbd/{SEQUENCE}` (240x320), {repeats} runs each", "",
+        "FPS = frames / the method's own time (track + finish), measured by the runner; the row",
+        "shown for RSS and accuracy is the median-FPS run.", "", *synthetic, "",
+        "## Real KITTI 00 frames 0-149 (image_0, every frame), DROID-VO with DIS", "", *kitti, "",
+        "## Where the time goes (one DROID-VO classical-flow run on the synthetic sequence, by own time)",
+        "", "```", profile, "```", ""]
     text = "\n".join(lines)
-    out.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out, text)
     return text
 
@@ -115,16 +162,16 @@ def run(suite_root: Path, real_root: Path, out: Path, repeats: int) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--suite", type=Path, default=Path("outputs/synthetic_bench"))
-    parser.add_argument("--real", type=Path, default=None)
+    parser.add_argument("--data", type=Path, default=None,
+                        help="the folder holding real-sequences/ (default: beside real_data_root())")
     parser.add_argument("--out", type=Path, default=Path("reports/bench/vo.md"))
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    real = args.real or real_data_root()
     if not (args.suite / "tum_rgbd").is_dir():
         from romeo_harness.datasets.synthetic.suite import generate_suite
 
         generate_suite("bench", args.suite, workers=2)
-    print(run(args.suite, real, args.out, args.repeats))
+    print(run(args.suite, args.data or real_data_root().parent, args.out, args.repeats))
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ class FrameTimer:
     """Filled while the job runs, so a time-out still reports the frames done."""
 
     frame_s: list[float] = field(default_factory=list)
+    frame_peak_rss_mb: list[float] = field(default_factory=list)  # the process's peak so far, per frame
     load_s: float = 0.0
     start_s: float = 0.0
     finish_s: float = 0.0
@@ -58,6 +59,7 @@ class FrameTimer:
         n = len(self.frame_s)
         return {
             "per_frame_s": self.frame_s,
+            "per_frame_peak_rss_mb": self.frame_peak_rss_mb,
             "n_frames_timed": n,
             "start_s": self.start_s,
             "track_total_s": track_s,
@@ -167,6 +169,7 @@ def run_method(method: VOMethod, seq: Sequence, info: SequenceInfo, timer: Frame
             phase = "track"
             frame = _load_frame(seq, index, method.needs_images, timer)
             timer.frame_s.append(_timed(sync, method.track, frame)[1])
+            timer.frame_peak_rss_mb.append(_max_rss_mb())
         phase = "finish"
         estimate, timer.finish_s = _timed(sync, method.finish)
     except (JobTimeout, _FrameLoadError):
