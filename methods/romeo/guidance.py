@@ -129,6 +129,11 @@ class RomeoDepth:
 
     # ------------------------------------------------------------ DepthSource
 
+    @property
+    def last_hook_iteration(self) -> int:
+        """The gate is decided at iteration 1, the MVS check at ``mvs_after_iteration``."""
+        return self.config.mvs_after_iteration if self.config.use_mvs and self.mvs is not None else 1
+
     def initial_inv_depth(self, frame_index, image, grid_shape, previous):
         if self._frame is None or self._frame[0] != frame_index:
             raise RuntimeError(f"RomeoDepth.set_frame was not called for frame {frame_index}")

@@ -54,6 +54,7 @@ class BAResult:
     inv_depth: torch.Tensor  # (N, H, W)
     residual_px: float  # weighted RMS flow residual before the last update
     n_valid: int  # residual entries with weight > 0 in the last iteration
+    cost_decrease: float = 0.0  # the robust cost's relative decrease over the call (0: no step taken)
 
 
 def _robust_weight(residual: torch.Tensor, delta: float, kernel: str) -> torch.Tensor:
@@ -95,6 +96,7 @@ def bundle_adjust(
     p = h * w
     free = torch.nonzero(~fixed).flatten()
     residual_px, n_valid = float("nan"), 0
+    first_cost = last_cost = None
     for _ in range(iterations):
         rep = reproject(poses, rho, intrinsics, ii, jj, jacobians=True)
         r = target - rep.coords  # (E, P, 2)
@@ -105,6 +107,7 @@ def bundle_adjust(
             break
         system = _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth)
         cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.kernel_px, config.kernel)
+        first_cost = cost if first_cost is None else first_cost
         # Levenberg-Marquardt: a step that raises the robust cost is refused and retried
         # with ten times the damping, so an iteration never makes the state worse (plain
         # Gauss-Newton overshoots along the window's weakly fixed scale and oscillates).
@@ -122,7 +125,11 @@ def bundle_adjust(
         else:
             break  # no damping helps: the state is (numerically) at a minimum
         poses, rho = new_poses, new_rho
-    return BAResult(poses, rho, residual_px, n_valid)
+        last_cost = new_cost if config.lm_retries else None
+    decrease = 0.0
+    if first_cost is not None and last_cost is not None and first_cost > 0:
+        decrease = (first_cost - last_cost) / first_cost
+    return BAResult(poses, rho, residual_px, n_valid, decrease)
 
 
 @dataclass(frozen=True)

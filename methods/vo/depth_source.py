@@ -35,6 +35,11 @@ class WindowAccess(Protocol):
 class DepthSource(Protocol):
     """How keyframe depths are initialised and regularised (RoMeO plugs in here)."""
 
+    # The last BA iteration of a keyframe at which after_iteration may act: the engine
+    # ends a keyframe's rounds early (converged) only after it. A source without the
+    # attribute gets every round.
+    last_hook_iteration: int
+
     def initial_inv_depth(self, frame_index: int, image: np.ndarray, grid_shape: tuple[int, int],
                           previous: np.ndarray | None) -> np.ndarray:
         """(h, w) inverse depth of a new keyframe; ``previous`` is the last keyframe's
@@ -58,6 +63,8 @@ class ConstantDepth:
     keyframe; later ones take the previous keyframe's depths carried into their view,
     holes filled with the median (a constant depth for every new keyframe would start
     each one far from its scene, where the classical flow cannot recover)."""
+
+    last_hook_iteration = 0  # its hooks never act
 
     def __init__(self, init_inv_depth: float) -> None:
         self.init_inv_depth = init_inv_depth

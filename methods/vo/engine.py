@@ -69,7 +69,12 @@ class EngineConfig:
     min_confident_fraction: float = 0.05  # fewer confident pixels on the newest edges: lost
     max_residual_px: float = 8.0  # weighted RMS residual on the grid above this: lost
     refresh_old_edges: bool = False  # re-run the flow model on edges of older keyframes
-    flow_converged_px: float = 0.3  # mean residual flow below which later rounds reuse targets
+    # later rounds reuse the newest edges' targets once the mean residual flow, or the mean
+    # change of the targets since their last measurement, is below this
+    flow_converged_px: float = 0.3
+    # ... and once they are, a keyframe's rounds end when one lowers the BA's robust cost
+    # by less than this fraction (later rounds would repeat the same BA to no effect)
+    ba_converged_rel: float = 1e-3
     keep_keyframes: bool = False  # SLAM: archive keyframes leaving the window (memory grows)
     two_view_init: bool = True  # the second keyframe's pose from the essential matrix
     two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
@@ -374,11 +379,17 @@ class VOEngine:
         measure = True
         self.iterations_on_newest = 0
         for round_index in range(rounds):
-            residual, depth_changed = self._flow_and_ba(refresh_all=(n_kf == warm and round_index == 0),
-                                                        measure=measure)
+            residual, change, decrease, depth_changed = self._flow_and_ba(
+                refresh_all=(n_kf == warm and round_index == 0), measure=measure)
             history.append(residual)
-            # A classical flow's answer stops changing once the induced flow is right.
-            measure = depth_changed or (measure and residual > self.config.flow_converged_px)
+            if (not measure and not depth_changed and decrease < self.config.ba_converged_rel
+                    and self.iterations_on_newest >= getattr(self.depth, "last_hook_iteration", 1e9)):
+                break  # frozen targets and a converged BA: the remaining rounds change nothing
+            # A classical flow's answer stops changing once the induced flow is right, or
+            # once it no longer depends on where it starts (real images: DIS's answer is
+            # never exactly rigid, so the residual alone stays above the threshold).
+            converged = min(residual, change) <= self.config.flow_converged_px
+            measure = depth_changed or (measure and not converged)
         self.residual_flow_px.append(history)
         newest = self._window[-1]
         self._last_pose = newest.cam_from_world
@@ -453,27 +464,34 @@ class VOEngine:
             self._warmup_frames = []
         self._last_pose = self._window[-1].cam_from_world
 
-    def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> tuple[float, bool]:
+    def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> tuple[float, float, float, bool]:
         """One round: (re)measure edges with the current induced flow, then BA.
 
         With ``measure`` False the edges keep their targets and only the BA runs. Returns
         the confidence-weighted mean residual flow |target - induced| (working-resolution
         pixels) on the newest keyframe's edges before this round's BA (the paper's Fig. 3),
-        and whether the depth source changed depths during the round.
+        the largest mean change of those edges' targets since their previous measurement
+        (inf where an edge is new or was not measured again), the BA's relative decrease
+        of its robust cost over the round, and whether the depth source changed depths
+        during the round.
         """
         pairs = self.window_edges()
         poses = torch.stack([kf.cam_from_world for kf in self._window])
         rho = torch.stack([kf.inv_depth for kf in self._window])
         newest = len(self._window) - 1
-        residuals = []
+        residuals, changes = [], []
         for a, b in pairs:
             key = (self._window[a].frame_index, self._window[b].frame_index)
             fresh = refresh_all or self.config.refresh_old_edges or newest in (a, b)
-            if key not in self._edges or (measure and fresh):
+            previous = self._edges.get(key)
+            if previous is None or (measure and fresh):
                 ii, jj = torch.tensor([a]), torch.tensor([b])
                 self._edges[key] = self.measure_edge(self._window[a].grey, self._window[b].grey, poses, rho, ii, jj, key)
             if newest in (a, b):
-                residuals.append(self._residual_flow(poses, rho, a, b, self._edges[key]))
+                edge = self._edges[key]
+                residuals.append(self._residual_flow(poses, rho, a, b, edge))
+                changes.append(float("inf") if previous is None or edge is previous
+                               else _mean_shift(previous, edge))
         newest_weights = [self._edges[(self._window[a].frame_index, self._window[b].frame_index)].weight
                           for a, b in pairs if newest in (a, b)]
         self._check_confident(torch.cat(newest_weights), "newest keyframe's edges")
@@ -488,6 +506,7 @@ class VOEngine:
         fixed = torch.zeros(len(self._window), dtype=torch.bool)
         fixed[: 1 if self._n_keyframes <= self.config.warmup_keyframes else 2] = True
         depth_changed = False
+        first_cost_share = 1.0  # the product of (1 - decrease) over the round's iterations
         for _ in range(self.config.ba_iterations):
             weight = torch.stack([self._edges[k].weight for k in keys]) * self._keep_mask()[ii]
             poses = torch.stack([kf.cam_from_world for kf in self._window])
@@ -497,12 +516,13 @@ class VOEngine:
             result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, target, weight, fixed,
                                    1, self.config.ba, depth_prior=prior)
             self._check_finite(result.cam_from_world, result.residual_px)
+            first_cost_share *= 1.0 - result.cost_decrease
             for k, kf in enumerate(self._window):
                 kf.cam_from_world = result.cam_from_world[k]
                 kf.inv_depth = result.inv_depth[k]
             self.iterations_on_newest += 1
             depth_changed |= bool(self.depth.after_iteration(self, self.iterations_on_newest))
-        return residual_flow, depth_changed
+        return residual_flow, max(changes) * self.config.grid_factor, 1.0 - first_cost_share, depth_changed
 
     def _keep_mask(self) -> torch.Tensor:
         """(N, P, 1) float: 0 where a keyframe's pixel was dropped (RoMeO: low MVS confidence)."""
@@ -588,6 +608,13 @@ class VOEngine:
         (and of all earlier ones when they are archived, ``keep_keyframes``)."""
         return {kf.frame_index: (1.0 / kf.inv_depth).numpy().astype(np.float32)
                 for kf in self._archive + self._window}
+
+
+def _mean_shift(old: _Edge, new: _Edge) -> float:
+    """Mean |new target - old target| (grid pixels) over pixels confident in both."""
+    w = torch.minimum(old.weight[:, 0], new.weight[:, 0])
+    shift = torch.linalg.norm(new.target - old.target, dim=-1)
+    return float((shift * w).sum() / w.sum().clamp_min(1e-9))
 
 
 def _view(kf: _Keyframe) -> KeyframeView:
