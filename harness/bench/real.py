@@ -3,8 +3,8 @@
 Runs DROID-VO (the classical DIS flow) and the blind constant_velocity baseline on every
 real image sequence with ground truth in the shared data (read in place), each with its
 dataset YAML's preprocessing (configs/datasets/<key>.yaml: KITTI at 512x320, TUM-RGBD
-undistorted to 320x240) plus the options a partial copy needs (the KITTI copy is the grey
-``image_0`` only, every frame). Scores RTE (Sim(3)-aligned ATE, in metres and in % of the
+undistorted to 320x240) with every frame (stride 1) and the options a partial copy needs
+(the KITTI copy is the grey ``image_0`` only; fr1/rpy holds the first 30 images). Scores RTE (Sim(3)-aligned ATE, in metres and in % of the
 path), the scale drift (:func:`romeo_harness.bench.ladder.scale_drift`), the RPE between
 consecutive frames with the Sim(3) scale applied, and FPS over the method's own time.
 Sequences run one after another with the runner's torch threads, so the FPS column is
@@ -30,8 +30,9 @@ from romeo_harness.run.dataset_config import load_dataset_config
 # (dataset key, folder under the shared data, sequence, options beyond the dataset YAML)
 SEQUENCES = (
     ("kitti", "real-sequences/kitti_odometry", "00", {"camera": "image_0", "stride": 1}),
-    ("tum_rgbd", "real-sequences/tum_rgbd", "rgbd_dataset_freiburg3_teddy", {}),
-    ("tum_rgbd", "real/tum_rgbd", "rgbd_dataset_freiburg1_rpy", {}),
+    ("tum_rgbd", "real-sequences/tum_rgbd", "rgbd_dataset_freiburg3_teddy", {"stride": 1}),
+    # rgb.txt lists the whole recording; the copy holds its first 30 images
+    ("tum_rgbd", "real/tum_rgbd", "rgbd_dataset_freiburg1_rpy", {"stride": 1, "max_frames": 30}),
 )
 METHODS = (("droid_vo", {"flow": {"model": "dis"}}), ("constant_velocity", None))
 KITTI_RTE_GOAL_PCT = 2.0
