@@ -6,8 +6,9 @@ times, and reports medians against the speed goals: DROID-VO with the classical 
 FPS, RoMeO-VO 7, RoMeO-VO-fast 15 (the paper's RTX-3090 figures on TUM-RGBD are 10.77 /
 7.65 / 20.57). Memory: the process's peak RSS at frame 100 and at the last frame (flat =
 bounded by the window). Then DROID-VO on the real KITTI 00 frames 0-149 at the configured
-512x320 and at 256x160 (a quarter of the pixels): FPS, and how the time per frame grows
-with the pixel count. Last, a profile of one classical-flow run names the hot spots.
+512x320 and at 256x160 (a quarter of the pixels, the motion filter's pixel thresholds
+scaled with it so that both sizes make the same keyframes): FPS, and how the time per
+frame grows with the pixel count. Last, a profile of one classical-flow run names the hot spots.
 Writes reports/bench/vo.md.
 """
 
@@ -25,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from romeo_harness.core.files import atomic_write_text
+from romeo_harness.methods.vo.engine import EngineConfig
 from romeo_harness.run.config_files import real_data_root
 from romeo_harness.run.dataset_config import load_dataset_config
 from romeo_harness.run.experiment import method_entry
@@ -53,6 +55,7 @@ WINDOW_FULL_FRAME = 50  # KITTI makes a keyframe of nearly every frame: the wind
 class Run:
     metrics: dict
     timing: dict
+    keyframes: int | None  # optimised keyframes + the first (from the residual-flow diagnostics)
 
 
 def _conf(spec: dict | str, dataset: str) -> dict:
@@ -63,7 +66,8 @@ def _run(method: str, conf: dict, dataset: str, root: Path, sequence: str, out: 
          options: dict | None = None) -> Run:
     job = single_job(method, conf, dataset, root, sequence, out, options=options)
     record = read_record(execute_job(job).record_dir)
-    return Run(dict(record.metrics), dict(record.timing))
+    residual = record.diagnostics.get("residual_flow_px")
+    return Run(dict(record.metrics), dict(record.timing), None if residual is None else 1 + residual.shape[0])
 
 
 def _profile(root: Path, out: Path, top: int = 12) -> str:
@@ -113,16 +117,25 @@ def kitti_rows(data: Path, tmp: Path) -> list[str]:
     root = data / folder
     if not root.is_dir():
         return [f"(skipped: {root} not found)"]
-    lines = ["| size | pixels | frames | FPS | median s per frame (frames >= "
-             f"{WINDOW_FULL_FRAME}) | peak RSS (MB) | RTE (m) | path (m) |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| size | pixels | keyframe thresholds (px) | frames | keyframes | FPS | median s per frame "
+             f"(frames >= {WINDOW_FULL_FRAME}) | peak RSS (MB) | RTE (m) | path (m) |",
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
     per_frame = {}
+    full_width = KITTI_SIZES[0][0]
     for width, height in KITTI_SIZES:
         dataset_options = load_dataset_config("kitti", {**options, "resize": [width, height]}).options
-        run = _run("droid_vo", {"flow": {"model": "dis"}}, "kitti", root, sequence,
+        # The motion filter's thresholds are in working-resolution pixels: scaled with the
+        # width, the same frames become keyframes and the two sizes do the same work.
+        engine = EngineConfig()
+        share = width / full_width
+        thresholds = {"keyframe_min_flow_px": engine.keyframe_min_flow_px * share,
+                      "keyframe_min_parallax_px": engine.keyframe_min_parallax_px * share}
+        run = _run("droid_vo", {"flow": {"model": "dis"}, "engine": thresholds}, "kitti", root, sequence,
                    tmp / f"kitti_{width}", options=dataset_options)
         per_frame[(width, height)] = statistics.median(run.timing["per_frame_s"][WINDOW_FULL_FRAME:])
-        lines.append(f"| {width}x{height} | {width * height} | {len(run.timing['per_frame_s'])} "
+        lines.append(f"| {width}x{height} | {width * height} | flow {thresholds['keyframe_min_flow_px']:.1f}, "
+                     f"parallax {thresholds['keyframe_min_parallax_px']:.1f} | {len(run.timing['per_frame_s'])} "
+                     f"| {run.keyframes if run.keyframes is not None else '--'} "
                      f"| {run.timing['fps']:.2f} | {per_frame[(width, height)]:.3f} "
                      f"| {_mb(run.timing['peak_rss_mb'])} | {run.metrics.get('rte_rmse_m', float('nan')):.3f} "
                      f"| {run.metrics.get('ref_path_length_m', float('nan')):.1f} |")
