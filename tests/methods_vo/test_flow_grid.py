@@ -1,5 +1,6 @@
 """How dense flow reaches the engine's 1/8 grid, and what the motion filter measures."""
 
+import cv2
 import numpy as np
 import pytest
 
@@ -73,3 +74,22 @@ def test_unknown_motion_model_is_refused():
     camera = Camera.from_params(64, 48, 50.0, 50.0, 31.5, 23.5)
     with pytest.raises(ValueError, match="motion_model"):
         VOEngine(camera, _ShiftWithOutliers(0.0, 0.0), EngineConfig(motion_model="spline"))
+
+
+def test_dis_grid_answer_equals_the_dense_answer_read_at_the_centres():
+    """DisFlow.predict_grid computes its confidence only at the 4 fine pixels each grid
+    centre reads; it must equal sample_at_grid of the full-resolution answer."""
+    from romeo_harness.methods.vo.flow import DisFlow
+
+    rng = np.random.default_rng(3)
+    texture = cv2.GaussianBlur(rng.random((64, 96)).astype(np.float32), (0, 0), 1.5)
+    image_i = (texture - texture.min()) / (texture.max() - texture.min())
+    image_j = np.roll(image_i, 2, axis=1)
+    induced = np.stack(np.meshgrid(np.arange(96), np.arange(64)), -1).astype(np.float32)
+    induced[..., 0] += 1.5  # half of the true motion: DIS measures the rest
+    flow = DisFlow()
+    dense = sample_at_grid(flow.predict(image_i, image_j, induced, (0, 1)), 8)
+    grid = flow.predict_grid(image_i, image_j, induced, (0, 1), 8)
+    np.testing.assert_allclose(grid[0], dense[0], atol=1e-5)
+    np.testing.assert_allclose(grid[1], dense[1], atol=1e-5)
+    assert grid[1].mean() > 0.2  # a textured pair: most of the grid is confident

@@ -72,3 +72,26 @@ def test_rung4_dis_beats_the_blind_baseline_under_one_percent(ladder_suite, sequ
     assert score.status == "ok", score
     assert score.rte_pct < RUNGS["dis"][2], score
     assert score.rte_m < blind.rte_m, (score, blind)
+
+
+def test_converged_rounds_end_early_without_losing_exactness(ladder_suite):
+    """Exact correspondences do not depend on where the flow starts: the second
+    measurement of the newest edges shows no change, later rounds keep the targets, and
+    they end once the BA stops lowering its cost. With both rules off every keyframe runs
+    all its rounds; with them fewer, and the trajectory stays exact."""
+    import numpy as np
+
+    from romeo_harness.bench.ladder import run_estimate, score
+
+    method, conf, rte_goal, _ = RUNGS["oracle-exact"]
+    dataset, root, sequence = ladder_suite["kitti/90"]
+    rounds = {}
+    for name, engine in (("on", {}), ("off", {"flow_converged_px": 0.0, "ba_converged_rel": 0.0})):
+        run_conf = rung_conf(method, conf, dataset, {"engine": engine})
+        seq, estimate, _, _ = run_estimate(method, run_conf, dataset, root, sequence)
+        residual = estimate.diagnostics["residual_flow_px"]
+        rounds[name] = np.isfinite(residual).sum(axis=1)
+        assert score(seq.gt, estimate.trajectory)[2] < rte_goal
+    full = max(rounds["off"])
+    assert (rounds["off"][1:] == full).all()  # the warm-up keyframe may run more
+    assert rounds["on"].mean() < 0.8 * rounds["off"].mean()
