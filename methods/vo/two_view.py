@@ -14,8 +14,13 @@ residuals, not by an inlier count at one threshold. At the low parallax of a han
 start (about 1 grid pixel) plain RANSAC at 0.5 grid px counted every exact
 correspondence as an inlier of a wrong model too and kept the first it drew: on the
 synthetic TUM desk, 8 degrees of rotation error and the translation 149 degrees off,
-a start the BA cannot leave (it settled at 0.03 px residual with the direction 113
-degrees off, and the run drifted 4.5 % of its path).
+a start the BA cannot leave. MAGSAC++ still has a loose scale there: with one match in
+ten at a random pixel it preferred a model 82 degrees off on the synthetic campus (657
+"inliers" against the true model's 652), and every later keyframe shrank the scale by
+4 % (RTE 23 % of the path). So the essential matrix is also fitted by least median of
+squares (LMedS, no threshold, exact on that edge), and the model with the lower median
+Sampson error is kept. MAGSAC's answer still decides the rotation-only test when LMedS
+has no better model: on pure rotation (where E is degenerate) LMedS's answer is arbitrary.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import numpy as np
 @dataclass(frozen=True)
 class TwoViewConfig:
     min_inliers: int = 30  # fewer inliers: no initialisation yet
+    lmeds_check: bool = True  # also fit by least median of squares; keep the lower median error
     ransac_threshold_px: float = 0.5  # MAGSAC++'s largest noise scale (grid px)
     min_parallax_px: float = 1.0  # median rotation-compensated flow on the grid below this:
     # too little baseline to tell the translation's direction (near-pure rotation)
@@ -60,22 +66,20 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         return None
     K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=np.float64)
     a, b = uv_i[use].astype(np.float64), uv_j[use].astype(np.float64)
-    E, mask = cv2.findEssentialMat(a, b, K, method=cv2.USAC_MAGSAC, prob=0.999,
-                                   threshold=config.ransac_threshold_px)
-    if E is None or E.shape != (3, 3):
+    E, mask = _essential(a, b, K, cv2.USAC_MAGSAC, config.ransac_threshold_px)
+    if E is None:
         return None
-    # Cheirality over every inlier: recoverPose's default also drops points farther than
-    # 50 baselines, most of the scene at a hand-held start.
-    n_in, R, t, mask, _ = cv2.recoverPose(E, a, b, K, distanceThresh=1e9, mask=mask)
-    inl = mask.ravel() > 0
-    if n_in < config.min_inliers:
-        return None
+    model = _pose_and_parallax(E, mask, a, b, K)
+    if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
+        return None  # MAGSAC's rotation decides whether there is baseline at all
+    if config.lmeds_check:
+        E_lmeds, mask_lmeds = _essential(a, b, K, cv2.LMEDS)
+        if E_lmeds is not None and _median_sampson(E_lmeds, a, b, K) < _median_sampson(E, a, b, K):
+            model = _pose_and_parallax(E_lmeds, mask_lmeds, a, b, K)
+            if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
+                return None
+    R, t, inl, parallax, n_in = model
     rays_i = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1)
-    rotated = rays_i @ R.T
-    rotated_px = np.stack([fx * rotated[:, 0] / rotated[:, 2] + cx, fy * rotated[:, 1] / rotated[:, 2] + cy], 1)
-    parallax = float(np.median(np.linalg.norm(b - rotated_px, axis=1)[inl]))
-    if parallax < config.min_parallax_px:
-        return None
     rho_unit = _triangulate_inv_depth(rays_i, b, K, R, t.ravel())
     ok = inl & np.isfinite(rho_unit) & (rho_unit > 0) & (init_inv_depth[use] > 0)
     if ok.sum() < config.min_inliers:
@@ -86,6 +90,46 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
     inv_depth = np.full(len(uv_i), np.nan)
     inv_depth[use[ok]] = rho_unit[ok] / scale
     return TwoView(pose, inv_depth, int(n_in), parallax)
+
+
+def _essential(a: np.ndarray, b: np.ndarray, K: np.ndarray, method: int, threshold: float = 1.0):
+    """(E, inlier mask) by OpenCV, or (None, None) where it finds no single model or its
+    solver fails (LMedS's polynomial solver raises on some degenerate samples)."""
+    try:
+        E, mask = cv2.findEssentialMat(a, b, K, method=method, prob=0.999, threshold=threshold)
+    except cv2.error:
+        return None, None
+    if E is None or E.shape != (3, 3):
+        return None, None
+    return E, mask
+
+
+def _pose_and_parallax(E, mask, a, b, K):
+    """(R, t, inlier mask, median rotation-compensated flow of the inliers, inlier count)
+    of an essential matrix, or None."""
+    # Cheirality over every inlier: recoverPose's default also drops points farther than
+    # 50 baselines, most of the scene at a hand-held start.
+    n_in, R, t, mask, _ = cv2.recoverPose(E, a, b, K, distanceThresh=1e9, mask=mask)
+    inl = mask.ravel() > 0
+    if not inl.any():
+        return None
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    rotated = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1) @ R.T
+    rotated_px = np.stack([fx * rotated[:, 0] / rotated[:, 2] + cx, fy * rotated[:, 1] / rotated[:, 2] + cy], 1)
+    parallax = float(np.median(np.linalg.norm(b - rotated_px, axis=1)[inl]))
+    return R, t, inl, parallax, int(n_in)
+
+
+def _median_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> float:
+    """Median Sampson distance (grid px^2) of the correspondences a -> b under E."""
+    K_inv = np.linalg.inv(K)
+    F = K_inv.T @ E @ K_inv
+    x1 = np.column_stack([a, np.ones(len(a))])
+    x2 = np.column_stack([b, np.ones(len(b))])
+    Fx1, Ftx2 = x1 @ F.T, x2 @ F
+    algebraic = np.einsum("ij,ij->i", x2, Fx1)
+    denom = Fx1[:, 0] ** 2 + Fx1[:, 1] ** 2 + Ftx2[:, 0] ** 2 + Ftx2[:, 1] ** 2
+    return float(np.median(algebraic**2 / np.maximum(denom, 1e-300)))
 
 
 def _triangulate_inv_depth(rays_i: np.ndarray, uv_j: np.ndarray, K: np.ndarray, R: np.ndarray,

@@ -83,3 +83,22 @@ def test_pure_rotation_waits_for_baseline():
     """No translation: the direction is undefined, so the engine must wait (None)."""
     uv_i, uv_j, _, _, _ = _problem(6.0, 0.0, seed=3)
     assert initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i))) is None
+
+
+def test_exact_matches_with_gross_outliers_give_the_exact_start():
+    """One match in ten at a random pixel, the rest exact: MAGSAC++ alone preferred a model
+    82 degrees off on the synthetic campus (here: up to 6.6 degrees of direction error with
+    OpenCV 5.1); the least-median-of-squares fit is exact and wins on its lower median error."""
+    errors = []
+    for seed in range(6):
+        uv_i, uv_j, _, R, t = _problem(3.0, 0.1, seed)
+        rng = np.random.default_rng(200 + seed)
+        wrong = rng.random(len(uv_j)) < 0.1
+        uv_j = uv_j.copy()
+        uv_j[wrong] = rng.random((int(wrong.sum()), 2)) * [GRID_W, GRID_H]
+        init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
+                                   TwoViewConfig(min_parallax_px=0.3))
+        assert init is not None
+        errors.append(_errors_deg(init, R, t))
+    rot_err, dir_err = np.max(errors, axis=0)
+    assert rot_err < 1e-2 and dir_err < 0.1, errors
