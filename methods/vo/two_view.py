@@ -75,9 +75,9 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
     if config.lmeds_check:
         E_lmeds, mask_lmeds = _essential(a, b, K, cv2.LMEDS)
         if E_lmeds is not None and _median_sampson(E_lmeds, a, b, K) < _median_sampson(E, a, b, K):
-            model = _pose_and_parallax(E_lmeds, mask_lmeds, a, b, K)
-            if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
-                return None
+            lmeds = _pose_and_parallax(E_lmeds, mask_lmeds, a, b, K)
+            if lmeds is not None and lmeds[3] >= config.min_parallax_px and lmeds[4] >= config.min_inliers:
+                model = lmeds  # else MAGSAC's model stands
     R, t, inl, parallax, n_in = model
     rays_i = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1)
     rho_unit = _triangulate_inv_depth(rays_i, b, K, R, t.ravel())
