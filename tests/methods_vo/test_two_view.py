@@ -60,23 +60,30 @@ def test_low_parallax_hand_held_start_is_exact_with_exact_correspondences(seed):
     assert np.abs(ratio / np.median(ratio) - 1).max() < 0.05
 
 
-def test_noise_and_outliers_keep_the_start_in_the_basin():
-    """0.05 grid px of noise (a good classical flow) and one match in ten replaced by a
-    random pixel, 10 cm at 1-3 m: every start within 1 degree of rotation and 15 of
-    direction, which the BA then refines (plain RANSAC: up to 3 and 140)."""
+def _worst_errors_with_outliers(rotation_deg: float, translation_m: float, noise_px: float,
+                                seed0: int) -> tuple[float, float]:
+    """Worst (rotation, direction) error in degrees over 6 problems with one match in ten
+    replaced by a random pixel and ``noise_px`` of noise on the rest."""
     errors = []
     for seed in range(6):
-        uv_i, uv_j, _, R, t = _problem(6.0, 0.1, seed)
-        rng = np.random.default_rng(100 + seed)
-        uv_j = uv_j + rng.normal(scale=0.05, size=uv_j.shape)
+        uv_i, uv_j, _, R, t = _problem(rotation_deg, translation_m, seed)
+        rng = np.random.default_rng(seed0 + seed)
+        uv_j = uv_j + rng.normal(scale=noise_px, size=uv_j.shape)
         wrong = rng.random(len(uv_j)) < 0.1
         uv_j[wrong] = rng.random((int(wrong.sum()), 2)) * [GRID_W, GRID_H]
         init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
                                    TwoViewConfig(min_parallax_px=0.3))
         assert init is not None
         errors.append(_errors_deg(init, R, t))
-    rot_err, dir_err = np.max(errors, axis=0)
-    assert rot_err < 1.0 and dir_err < 15.0, errors
+    return tuple(np.max(errors, axis=0))
+
+
+def test_noise_and_outliers_keep_the_start_in_the_basin():
+    """0.05 grid px of noise (a good classical flow) and one match in ten replaced by a
+    random pixel, 10 cm at 1-3 m: every start within 1 degree of rotation and 15 of
+    direction, which the BA then refines (plain RANSAC: up to 3 and 140)."""
+    rot_err, dir_err = _worst_errors_with_outliers(6.0, 0.1, 0.05, 100)
+    assert rot_err < 1.0 and dir_err < 15.0, (rot_err, dir_err)
 
 
 def test_pure_rotation_waits_for_baseline():
@@ -89,16 +96,5 @@ def test_exact_matches_with_gross_outliers_give_the_exact_start():
     """One match in ten at a random pixel, the rest exact: MAGSAC++ alone preferred a model
     82 degrees off on the synthetic campus (here: up to 6.6 degrees of direction error with
     OpenCV 5.1); the least-median-of-squares fit is exact and wins on its lower median error."""
-    errors = []
-    for seed in range(6):
-        uv_i, uv_j, _, R, t = _problem(3.0, 0.1, seed)
-        rng = np.random.default_rng(200 + seed)
-        wrong = rng.random(len(uv_j)) < 0.1
-        uv_j = uv_j.copy()
-        uv_j[wrong] = rng.random((int(wrong.sum()), 2)) * [GRID_W, GRID_H]
-        init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
-                                   TwoViewConfig(min_parallax_px=0.3))
-        assert init is not None
-        errors.append(_errors_deg(init, R, t))
-    rot_err, dir_err = np.max(errors, axis=0)
-    assert rot_err < 1e-2 and dir_err < 0.1, errors
+    rot_err, dir_err = _worst_errors_with_outliers(3.0, 0.1, 0.0, 200)
+    assert rot_err < 1e-2 and dir_err < 0.1, (rot_err, dir_err)
