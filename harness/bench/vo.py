@@ -25,6 +25,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.methods.vo.engine import EngineConfig
 from romeo_harness.run.config_files import real_data_root
@@ -65,9 +67,15 @@ def _conf(spec: dict | str, dataset: str) -> dict:
 def _run(method: str, conf: dict, dataset: str, root: Path, sequence: str, out: Path,
          options: dict | None = None) -> Run:
     job = single_job(method, conf, dataset, root, sequence, out, options=options)
-    record = read_record(execute_job(job).record_dir)
-    residual = record.diagnostics.get("residual_flow_px")
-    return Run(dict(record.metrics), dict(record.timing), None if residual is None else 1 + residual.shape[0])
+    record_dir = Path(execute_job(job).record_dir)
+    record = read_record(record_dir)
+    diagnostics = record_dir / "diagnostics.npz"
+    keyframes = None
+    if diagnostics.is_file():
+        with np.load(diagnostics) as arrays:
+            if "residual_flow_px" in arrays:
+                keyframes = 1 + arrays["residual_flow_px"].shape[0]
+    return Run(dict(record.metrics), dict(record.timing), keyframes)
 
 
 def _profile(root: Path, out: Path, top: int = 12) -> str:
