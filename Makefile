@@ -4,7 +4,7 @@ PY := .venv/bin/python
 STAMP := .venv/.installed
 
 .PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
-	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real clean-venv
+	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real bench-stability clean-venv
 
 setup: $(STAMP)
 
@@ -167,6 +167,12 @@ bench-vo: $(STAMP)
 # reports/bench/real.md (~5 min).
 bench-real: $(STAMP)
 	$(PY) -m romeo_harness.bench.real --out reports/bench/real.md
+
+# The bench VO table made under torch threads 1 and 2 and under two OpenBLAS kernels, every
+# cell compared: reports/bench/stability.md (~40 min: three runs of the bench experiment).
+bench-stability: $(STAMP)
+	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
+	$(PY) -m romeo_harness.bench.stability --out reports/bench/stability.md
 
 clean-venv:
 	rm -rf .venv

@@ -129,15 +129,18 @@ def kitti_rows(data: Path, tmp: Path) -> list[str]:
              f"(frames >= {WINDOW_FULL_FRAME}) | peak RSS (MB) | RTE (m) | path (m) |",
              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
     per_frame = {}
-    full_width = KITTI_SIZES[0][0]
     for width, height in KITTI_SIZES:
         dataset_options = load_dataset_config("kitti", {**options, "resize": [width, height]}).options
-        # The motion filter's thresholds are in working-resolution pixels: scaled with the
-        # width, the same frames become keyframes and the two sizes do the same work.
+        # The motion filter's thresholds grow with the width beyond 320 px (the engine's
+        # pixel_thresholds_width); given here explicitly at both sizes, in proportion to the
+        # width, the two sizes make the same keyframes and do the same work (at the
+        # configured 512x320 they are the engine's own defaults).
         engine = EngineConfig()
-        share = width / full_width
+        share = width / engine.pixel_thresholds_width
         thresholds = {"keyframe_min_flow_px": engine.keyframe_min_flow_px * share,
-                      "keyframe_min_parallax_px": engine.keyframe_min_parallax_px * share}
+                      "keyframe_min_parallax_px": engine.keyframe_min_parallax_px * share,
+                      "flow_converged_px": engine.flow_converged_px * share,
+                      "pixel_thresholds_width": 0}
         run = _run("droid_vo", {"flow": {"model": "dis"}, "engine": thresholds}, "kitti", root, sequence,
                    tmp / f"kitti_{width}", options=dataset_options)
         per_frame[(width, height)] = statistics.median(run.timing["per_frame_s"][WINDOW_FULL_FRAME:])

@@ -76,6 +76,11 @@ class EngineConfig:
     # by less than this fraction (later rounds would repeat the same BA to no effect)
     ba_converged_rel: float = 1e-3
     keep_keyframes: bool = False  # SLAM: archive keyframes leaving the window (memory grows)
+    # The motion filter's and flow_converged_px's pixels are for working images up to this
+    # wide (DROID's 240x320 class) and grow with wider ones, so that the same motion makes
+    # the same keyframes at any resolution (KITTI at 512x320 made a keyframe of nearly
+    # every frame at 8 px). 0: fixed pixels at every size.
+    pixel_thresholds_width: int = 320
     two_view_init: bool = True  # the second keyframe's pose from the essential matrix
     two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
     ba: BAConfig = field(default_factory=BAConfig)
@@ -119,6 +124,8 @@ class VOEngine:
         grid_cam = self.working_camera.resized(*self.grid_shape[::-1])
         self._grid_intrinsics = (grid_cam.fx, grid_cam.fy, grid_cam.cx, grid_cam.cy)
         self.intrinsics = torch.tensor(self._grid_intrinsics, dtype=torch.float64)
+        reference = config.pixel_thresholds_width
+        self.threshold_scale = max(1.0, self.width / reference) if reference else 1.0
         self._window: list[_Keyframe] = []
         self._edges: dict[tuple[int, int], _Edge] = {}  # keyed by keyframe frame indices
         self.keyframe_poses: dict[int, np.ndarray] = {}  # frame index -> cam_from_world
@@ -217,8 +224,9 @@ class VOEngine:
             return
         kf = self._window[-1]
         pose, (mean_flow, parallax) = self._track_against(kf, frame_index, grey)
-        is_keyframe = (parallax >= self.config.keyframe_min_parallax_px
-                       or mean_flow >= self.config.keyframe_min_flow_px)
+        scale = self.threshold_scale
+        is_keyframe = (parallax >= self.config.keyframe_min_parallax_px * scale
+                       or mean_flow >= self.config.keyframe_min_flow_px * scale)
         initial = None
         if self._n_keyframes == 1 and self.config.two_view_init:
             # The second keyframe waits for parallax, not for the motion filter: while it
@@ -388,7 +396,7 @@ class VOEngine:
             # A classical flow's answer stops changing once the induced flow is right, or
             # once it no longer depends on where it starts (real images: DIS's answer is
             # never exactly rigid, so the residual alone stays above the threshold).
-            converged = min(residual, change) <= self.config.flow_converged_px
+            converged = min(residual, change) <= self.config.flow_converged_px * self.threshold_scale
             measure = depth_changed or (measure and not converged)
         self.residual_flow_px.append(history)
         newest = self._window[-1]

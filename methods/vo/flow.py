@@ -111,6 +111,15 @@ def _sample(field: np.ndarray, coords: np.ndarray) -> np.ndarray:
     )
 
 
+def _read_flow(flow: np.ndarray, gain: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """A flow field computed on an image shrunk by 1/``gain``, read at full-size pixel
+    coordinates and returned in full-size pixels (pixel centres map as (x + 0.5) / g - 0.5,
+    the convention of cv2.resize)."""
+    if (gain == 1).all():
+        return _sample(flow, coords)
+    return _sample(flow, (coords + 0.5) / gain - 0.5) * gain
+
+
 _SECOND_THREAD: ThreadPoolExecutor | None = None
 
 
@@ -137,6 +146,11 @@ class DisFlowConfig:
     fb_sigma_px: float = 1.0  # forward-backward error at which confidence drops to 1/e
     texture_tau: float = 0.003  # grey-gradient magnitude (min of i and warped j) for confidence 1/2
     border_px: int = 4  # targets this close to (or outside) j's border get zero confidence
+    # DIS runs on the pair shrunk to at most this many pixels (a 240x320 image): it measures
+    # only the small residual left by the induced flow, read on the engine's 1/8 grid, so a
+    # larger image buys little accuracy (KITTI 00 at 512x320: RTE 0.28 -> see bench-real)
+    # while its cost grows with the pixels. 0: always at full size.
+    max_pixels: int = 76_800
 
 
 class DisFlow(FlowModel):
@@ -159,11 +173,19 @@ class DisFlow(FlowModel):
         self.config = config
         self._dis = [cv2.DISOpticalFlow_create(self._PRESETS[config.preset]) for _ in range(2)]
 
-    def _both_ways(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """DIS a -> b and b -> a, concurrently (OpenCV releases the GIL)."""
+    def _both_ways(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """DIS a -> b and b -> a, concurrently (OpenCV releases the GIL), on the pair
+        shrunk to ``max_pixels``: both flows at DIS's size and in its pixels, and the
+        (x, y) gain from DIS's pixels to full-size ones (1 when not shrunk)."""
+        h, w = a.shape
+        shrink = min(1.0, np.sqrt(self.config.max_pixels / (h * w))) if self.config.max_pixels else 1.0
+        size = (max(8, round(w * shrink)), max(8, round(h * shrink)))  # (width, height)
+        if size != (w, h):
+            a, b = (cv2.resize(x, size, interpolation=cv2.INTER_AREA) for x in (a, b))
         a8, b8 = _normalised_u8(a), _normalised_u8(b)
         backward = _second_thread().submit(self._dis[1].calc, b8, a8, None)
-        return self._dis[0].calc(a8, b8, None), backward.result()
+        forward = self._dis[0].calc(a8, b8, None)
+        return forward, backward.result(), np.array([w / size[0], h / size[1]], dtype=np.float32)
 
     def __getstate__(self) -> dict:
         """Picklable (process executors): the DIS instances are rebuilt."""
@@ -176,11 +198,11 @@ class DisFlow(FlowModel):
         """Targets and confidences at fine pixels rows x cols of image i."""
         h, w = image_i.shape
         warped_j = _sample(image_j, induced_px)  # j resampled onto i's grid
-        forward, backward = self._both_ways(image_i, warped_j)  # residual motion on i's grid
-        forward = forward[rows][:, cols]
+        forward, backward, gain = self._both_ways(image_i, warped_j)  # residual motion on i's grid
         pixels = np.stack(np.meshgrid(cols, rows), -1).astype(np.float32)
+        forward = forward[rows][:, cols] if (gain == 1).all() else _read_flow(forward, gain, pixels)
         landing = pixels + forward
-        fb_error = np.linalg.norm(forward + _sample(backward, landing), axis=-1)
+        fb_error = np.linalg.norm(forward + _read_flow(backward, gain, landing), axis=-1)
         target = _sample(induced_px.astype(np.float32), landing)  # compose: induced(p + residual)
         # Texture must exist on both sides: a blank or washed-out frame j matches anything.
         texture = np.minimum(_gradient_magnitude_at(image_i, rows, cols),

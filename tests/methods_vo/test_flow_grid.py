@@ -93,3 +93,52 @@ def test_dis_grid_answer_equals_the_dense_answer_read_at_the_centres():
     np.testing.assert_allclose(grid[0], dense[0], atol=1e-5)
     np.testing.assert_allclose(grid[1], dense[1], atol=1e-5)
     assert grid[1].mean() > 0.2  # a textured pair: most of the grid is confident
+
+
+def _textured_pair(h: int, w: int, shift: tuple[float, float], seed: int = 5):
+    """A smooth random texture and the same texture moved by ``shift`` (x, y) px."""
+    rng = np.random.default_rng(seed)
+    texture = cv2.GaussianBlur(rng.random((h, w)).astype(np.float32), (0, 0), 2.0)
+    image_i = (texture - texture.min()) / (texture.max() - texture.min())
+    grid = np.stack(np.meshgrid(np.arange(w), np.arange(h)), -1).astype(np.float32)
+    image_j = cv2.remap(image_i, grid[..., 0] - shift[0], grid[..., 1] - shift[1], cv2.INTER_CUBIC,
+                        borderMode=cv2.BORDER_REFLECT)
+    return image_i, image_j, grid
+
+
+def test_dis_on_a_shrunk_pair_still_measures_the_residual_to_a_fraction_of_a_pixel():
+    """Above max_pixels DIS runs on the pair shrunk to that size; its flow is read back at
+    full-size positions in full-size pixels, so the grid targets keep sub-pixel accuracy."""
+    from romeo_harness.methods.vo.flow import DisFlow, DisFlowConfig
+
+    h, w = 320, 512  # KITTI's configured size: shrunk by 0.68 under the default cap
+    shift = (3.3, -1.6)
+    image_i, image_j, grid = _textured_pair(h, w, shift)
+    induced = grid.copy()
+    induced[..., 0] += 1.0  # the induced flow is 2.3 px and 1.6 px off: DIS measures that
+    shrunk = DisFlow()
+    assert shrunk.config.max_pixels < h * w
+    assert not (shrunk._both_ways(image_i, image_i)[2] == 1).all()  # it did shrink
+    target, conf = shrunk.predict_grid(image_i, image_j, induced, (0, 1), 8)
+    full_target, _ = DisFlow(DisFlowConfig(max_pixels=0)).predict_grid(image_i, image_j, induced, (0, 1), 8)
+    centres = np.stack(np.meshgrid(np.arange(w // 8), np.arange(h // 8)), -1)
+    inner = (slice(3, -3), slice(3, -3))  # away from the borders DIS cannot see past
+    error_px = np.linalg.norm((target - centres)[inner] * 8 - np.array(shift), axis=-1)
+    assert conf[inner].mean() > 0.5
+    assert np.median(error_px) < 0.1
+    full_error_px = np.linalg.norm((full_target - centres)[inner] * 8 - np.array(shift), axis=-1)
+    assert np.median(error_px) < np.median(full_error_px) + 0.1
+
+
+@pytest.mark.parametrize("width, height, keyframes", [(320, 240, 2), (640, 480, 1)])
+def test_motion_filter_thresholds_grow_with_images_wider_than_320(width, height, keyframes):
+    """12 px of motion is a keyframe at 320 px wide (> 8 px of parallax) but not at 640,
+    where the same scene motion is 24 px and the thresholds are twice as large: the same
+    motion gives the same keyframes at any size (here 12 px is given at both sizes)."""
+    camera = Camera.from_params(width, height, 200.0, 200.0, width / 2 - 0.5, height / 2 - 0.5)
+    engine = VOEngine(camera, _ShiftWithOutliers(12.0 / 8, 0.0), EngineConfig(two_view_init=False))
+    assert engine.threshold_scale == max(1.0, width / 320)
+    image = np.zeros((height, width, 3), np.uint8)
+    engine.track(0, image)
+    engine.track(1, image)
+    assert engine.n_keyframes == keyframes
