@@ -57,13 +57,39 @@ def build_config(cls: type, data: Mapping[str, Any] | None, where: str = "config
     kwargs = {}
     for name, field in fields.items():
         if name in data:
-            kwargs[name] = _coerce(data[name], hints_by_name[name], f"{where}.{name}")
+            value = data[name]
+            default = _default_of(field)
+            if dataclasses.is_dataclass(default) and isinstance(value, Mapping):
+                # a partial block overrides the keys it names on the field's own default
+                # (RoMeO's engine default turns two_view_init off; `engine: {window: 8}`
+                # must not turn it back on by starting from EngineConfig's defaults)
+                value = _merged_onto(default, value)
+            kwargs[name] = _coerce(value, hints_by_name[name], f"{where}.{name}")
         elif field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING:
             raise ConfigError(f"{where}: missing required key {name!r} for {cls.__qualname__}")
     try:
         return cls(**kwargs)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{where}: {exc}") from None
+
+
+def _default_of(field: dataclasses.Field) -> Any:
+    """A dataclass field's default value (made by its factory), or MISSING."""
+    if field.default_factory is not dataclasses.MISSING:
+        return field.default_factory()
+    return field.default
+
+
+def _merged_onto(instance: Any, override: Mapping[str, Any]) -> dict[str, Any]:
+    """``instance``'s init fields as a mapping with ``override`` applied, nested blocks
+    merged onto the instance's own nested values (unknown keys kept, for the error)."""
+    merged: dict[str, Any] = {f.name: getattr(instance, f.name) for f in dataclasses.fields(instance) if f.init}
+    for key, value in override.items():
+        current = merged.get(key)
+        if dataclasses.is_dataclass(current) and isinstance(value, Mapping):
+            value = _merged_onto(current, value)
+        merged[key] = value
+    return merged
 
 
 def _coerce(value: Any, hint: Any, where: str) -> Any:
