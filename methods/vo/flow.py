@@ -148,9 +148,21 @@ class DisFlowConfig:
     border_px: int = 4  # targets this close to (or outside) j's border get zero confidence
     # DIS runs on the pair shrunk to at most this many pixels (a 240x320 image): it measures
     # only the small residual left by the induced flow, read on the engine's 1/8 grid, so a
-    # larger image buys little accuracy (KITTI 00 at 512x320: RTE 0.28 -> see bench-real)
-    # while its cost grows with the pixels. 0: always at full size.
+    # larger image buys little accuracy while its cost grows with the pixels (KITTI 00 at
+    # 512x320: methods/vo/README.md, "The motion filter"). 0: always at full size.
     max_pixels: int = 76_800
+    # The weight of the smoothness term in DIS's variational refinement after its patch
+    # search (the presets' 20): it pulls a pixel's flow towards its neighbours', so near
+    # points (large flow) come out short and far points long, about 10 % each at 0-10 m
+    # and beyond 40 m on kitti/91. The engine re-measures from the induced flow, so that
+    # bias shaped its depths and the scale drifted (kitti/91 RTE 1.27 % at 20, 0.50 % at
+    # 1). Without the refinement (0 iterations) the patch flow alone lost kitti/90's start.
+    variational_refinement_alpha: float = 1.0
+    # ... but where that answer is confident on less than this fraction of the measured
+    # pixels, twice the engine's lost-track fraction (real motion blur: TUM fr1/rpy lost
+    # track at frame 14 with 4 % confident), the pair is measured again with the preset's
+    # smoothing and the more confident answer kept
+    smooth_fallback_below: float = 0.1
 
 
 class DisFlow(FlowModel):
@@ -172,8 +184,11 @@ class DisFlow(FlowModel):
             raise ValueError(f"DIS preset must be one of {sorted(self._PRESETS)}, got {config.preset!r}")
         self.config = config
         self._dis = [cv2.DISOpticalFlow_create(self._PRESETS[config.preset]) for _ in range(2)]
+        for dis in self._dis:
+            dis.setVariationalRefinementAlpha(config.variational_refinement_alpha)
+        self._smooth_dis = [cv2.DISOpticalFlow_create(self._PRESETS[config.preset]) for _ in range(2)]
 
-    def _both_ways(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _both_ways(self, a: np.ndarray, b: np.ndarray, dis: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """DIS a -> b and b -> a, concurrently (OpenCV releases the GIL), on the pair
         shrunk to ``max_pixels``: both flows at DIS's size and in its pixels, and the
         (x, y) gain from DIS's pixels to full-size ones (1 when not shrunk)."""
@@ -183,8 +198,8 @@ class DisFlow(FlowModel):
         if size != (w, h):
             a, b = (cv2.resize(x, size, interpolation=cv2.INTER_AREA) for x in (a, b))
         a8, b8 = _normalised_u8(a), _normalised_u8(b)
-        backward = _second_thread().submit(self._dis[1].calc, b8, a8, None)
-        forward = self._dis[0].calc(a8, b8, None)
+        backward = _second_thread().submit(dis[1].calc, b8, a8, None)
+        forward = dis[0].calc(a8, b8, None)
         return forward, backward.result(), np.array([w / size[0], h / size[1]], dtype=np.float32)
 
     def __getstate__(self) -> dict:
@@ -195,10 +210,20 @@ class DisFlow(FlowModel):
         self.__init__(state["config"])
 
     def _measure(self, image_i, image_j, induced_px, rows, cols):
-        """Targets and confidences at fine pixels rows x cols of image i."""
-        h, w = image_i.shape
+        """Targets and confidences at fine pixels rows x cols of image i: the weakly
+        smoothed DIS answer, or the preset's where that one is seldom confident."""
         warped_j = _sample(image_j, induced_px)  # j resampled onto i's grid
-        forward, backward, gain = self._both_ways(image_i, warped_j)  # residual motion on i's grid
+        target, conf = self._measure_with(self._dis, image_i, warped_j, induced_px, rows, cols)
+        confident = float((conf > 0.5).mean())
+        if confident < self.config.smooth_fallback_below:
+            smooth = self._measure_with(self._smooth_dis, image_i, warped_j, induced_px, rows, cols)
+            if float((smooth[1] > 0.5).mean()) > confident:
+                return smooth
+        return target, conf
+
+    def _measure_with(self, dis, image_i, warped_j, induced_px, rows, cols):
+        h, w = image_i.shape
+        forward, backward, gain = self._both_ways(image_i, warped_j, dis)  # residual motion on i's grid
         pixels = np.stack(np.meshgrid(cols, rows), -1).astype(np.float32)
         forward = forward[rows][:, cols] if (gain == 1).all() else _read_flow(forward, gain, pixels)
         landing = pixels + forward

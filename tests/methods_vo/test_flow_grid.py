@@ -108,7 +108,9 @@ def _textured_pair(h: int, w: int, shift: tuple[float, float], seed: int = 5):
 
 def test_dis_on_a_shrunk_pair_still_measures_the_residual_to_a_fraction_of_a_pixel():
     """Above max_pixels DIS runs on the pair shrunk to that size; its flow is read back at
-    full-size positions in full-size pixels, so the grid targets keep sub-pixel accuracy."""
+    full-size positions in full-size pixels, so the grid targets stay sub-pixel. Measured
+    on this pair (median error, full-size px): the preset's smoothing 0.08 full size, 0.04
+    shrunk; the engine's weak smoothing 0.13 full size, 0.29 shrunk (noisier, unbiased)."""
     from romeo_harness.methods.vo.flow import DisFlow, DisFlowConfig
 
     h, w = 320, 512  # KITTI's configured size: shrunk by 0.68 under the default cap
@@ -116,18 +118,21 @@ def test_dis_on_a_shrunk_pair_still_measures_the_residual_to_a_fraction_of_a_pix
     image_i, image_j, grid = _textured_pair(h, w, shift)
     induced = grid.copy()
     induced[..., 0] += 1.0  # the induced flow is 2.3 px and 1.6 px off: DIS measures that
-    shrunk = DisFlow()
-    assert shrunk.config.max_pixels < h * w
-    assert not (shrunk._both_ways(image_i, image_i)[2] == 1).all()  # it did shrink
-    target, conf = shrunk.predict_grid(image_i, image_j, induced, (0, 1), 8)
-    full_target, _ = DisFlow(DisFlowConfig(max_pixels=0)).predict_grid(image_i, image_j, induced, (0, 1), 8)
     centres = np.stack(np.meshgrid(np.arange(w // 8), np.arange(h // 8)), -1)
     inner = (slice(3, -3), slice(3, -3))  # away from the borders DIS cannot see past
-    error_px = np.linalg.norm((target - centres)[inner] * 8 - np.array(shift), axis=-1)
-    assert conf[inner].mean() > 0.5
-    assert np.median(error_px) < 0.1
-    full_error_px = np.linalg.norm((full_target - centres)[inner] * 8 - np.array(shift), axis=-1)
-    assert np.median(error_px) < np.median(full_error_px) + 0.1
+
+    def median_error_px(config: DisFlowConfig) -> float:
+        flow = DisFlow(config)
+        if config.max_pixels:
+            assert not (flow._both_ways(image_i, image_i, flow._dis)[2] == 1).all()  # it did shrink
+        target, conf = flow.predict_grid(image_i, image_j, induced, (0, 1), 8)
+        assert conf[inner].mean() > 0.5
+        return float(np.median(np.linalg.norm((target - centres)[inner] * 8 - np.array(shift), axis=-1)))
+
+    smooth = {"variational_refinement_alpha": 20.0}
+    assert median_error_px(DisFlowConfig(**smooth)) < 0.1
+    assert median_error_px(DisFlowConfig(**smooth)) <= median_error_px(DisFlowConfig(max_pixels=0, **smooth)) + 0.05
+    assert median_error_px(DisFlowConfig()) < 0.35
 
 
 @pytest.mark.parametrize("width, height, keyframes", [(320, 240, 2), (640, 480, 1)])
@@ -142,3 +147,28 @@ def test_motion_filter_thresholds_grow_with_images_wider_than_320(width, height,
     engine.track(0, image)
     engine.track(1, image)
     assert engine.n_keyframes == keyframes
+
+
+def test_dis_falls_back_to_the_presets_smoothing_only_where_the_weak_answer_is_seldom_confident(monkeypatch):
+    from romeo_harness.methods.vo.flow import DisFlow
+
+    flow = DisFlow()
+    h, w = 16, 24
+    answers = {"weak": None, "smooth": (np.full((h, w, 2), 7.0, np.float32), np.full((h, w), 0.9, np.float32))}
+    calls = []
+
+    def measure_with(dis, image_i, warped_j, induced_px, rows, cols):
+        which = "weak" if dis is flow._dis else "smooth"
+        calls.append(which)
+        return answers[which]
+
+    monkeypatch.setattr(flow, "_measure_with", measure_with)
+    image = np.zeros((h, w), np.float32)
+    induced = np.zeros((h, w, 2), np.float32)
+    answers["weak"] = (np.zeros((h, w, 2), np.float32), np.full((h, w), 0.1, np.float32))  # blur: 0 % confident
+    target, conf = flow._measure(image, image, induced, np.arange(h), np.arange(w))
+    assert calls == ["weak", "smooth"] and np.all(target == 7.0) and np.all(conf == 0.9)
+    calls.clear()
+    answers["weak"] = (np.zeros((h, w, 2), np.float32), np.full((h, w), 0.8, np.float32))  # confident: kept
+    target, conf = flow._measure(image, image, induced, np.arange(h), np.arange(w))
+    assert calls == ["weak"] and np.all(target == 0.0)
