@@ -69,7 +69,7 @@ endif
 	$(PY) -m harness report-index
 	@echo "table: $(TABLES)/$(VO_NAME).md (per sequence: reports/vo/$(VO_NAME)_sequences.md)"
 
-# The full synthetic benchmark: all eleven sequences (about 14 minutes on 2 cores).
+# The full synthetic benchmark: all eleven sequences (about 8 minutes on 2 idle cores).
 table-vo-bench: $(STAMP)
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
 	$(PY) -m harness run-experiment configs/experiments/vo_synthetic_bench.yaml --jobs 2 \
@@ -149,7 +149,7 @@ regress-update: $(STAMP)
 	$(PY) -m harness regress --update --baseline configs/regress/baseline.yaml --jobs 2
 
 # The VO engine's correctness ladder: DROID-VO with exact ORACLE flow, noisy ORACLE flow and
-# DIS beside constant_velocity on all eleven bench sequences, two at a time: reports/bench/ladder.md (~25 min).
+# DIS beside constant_velocity on all eleven bench sequences, two at a time: reports/bench/ladder.md (~7 min on an idle machine).
 bench-ladder: $(STAMP)
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
 	OMP_NUM_THREADS=1 $(PY) -m romeo_harness.bench.ladder --jobs 2 --out reports/bench/ladder.md
@@ -164,7 +164,7 @@ bench-vo: $(STAMP)
 
 # Rung 5 of the ladder: DROID-VO (DIS) beside constant_velocity on the real sequences with
 # ground truth under ../shared/data (KITTI 00 0-149, TUM fr3/teddy, TUM fr1/rpy):
-# reports/bench/real.md (~5 min).
+# reports/bench/real.md (~2 min).
 bench-real: $(STAMP)
 	$(PY) -m romeo_harness.bench.real --out reports/bench/real.md
 
