@@ -10,11 +10,12 @@ is test_ba_convergence.py.
 
 Rung 3 is not met indoors on these short renders (under 1 m of path, so the start weighs
 heavily): RTE 0.93 % on the lab and 0.70 % on the desk when this gate was set. Rung 4 on
-the 60-frame kitti/90 is not met since the two-view start also tries least median of
-squares (which fixed the scale collapse on the bench campus): 0.388 % RTE against
-constant_velocity's 0.316 % (it beat it with MAGSAC++ alone). Those cases are strict
-expected failures, so the gate reports the gap and turns red the day they pass (then
-drop the mark).
+the 60-frame kitti/90 is not met: 0.388 % RTE against constant_velocity's 0.316 % once the
+two-view start also tried least median of squares, and 10.4 % (scale drift 86 %) since
+DIS's smoothing weight went from 20 to 1 (3: 14.1 %), which fixed the drift of the
+200-frame bench kitti/91. The weak smoothing is fragile on this short render. Those cases
+are strict expected failures, so the gate reports the gap and turns red the day they pass
+(then drop the mark).
 """
 
 from __future__ import annotations
@@ -67,8 +68,8 @@ def test_rung3_noisy_oracle_flow_is_carried_by_the_robust_weighting(ladder_suite
     assert score.rte_pct < RUNGS["oracle-noisy"][2], score
 
 
-BEHIND_BLIND = pytest.mark.xfail(strict=True, reason="rung 4 on the 60-frame kitti/90: 0.388 % RTE, "
-                                 "constant_velocity 0.316 % (see module docstring)")
+BEHIND_BLIND = pytest.mark.xfail(strict=True, reason="rung 4 on the 60-frame kitti/90: 10.4 % RTE with "
+                                 "DIS's weak smoothing, constant_velocity 0.316 % (see module docstring)")
 
 
 @pytest.mark.parametrize("sequence", [pytest.param(SEQUENCES[0], marks=BEHIND_BLIND), *SEQUENCES[1:]])
