@@ -152,7 +152,7 @@ def render(tables: dict, stores: dict[str, tuple[Path, str]]) -> str:
     for method, dataset in cells[base_name].index:
         rte = [cells[n].loc[(method, dataset), "rte_rmse_m"] for n in names]
         ate = [cells[n].loc[(method, dataset), "ate_rmse_m"] for n in names]
-        change = max(relative_change(v[0], x) for v in (rte, ate) for x in v[1:])
+        change = _largest_change(rte, ate)
         lines.append(f"| {method} | {dataset} | " + " | ".join(_m(x) for x in rte + ate) + f" | {_pct(change)} |")
     lines += ["", "## Per sequence (RTE m; the largest change of RTE or ATE)", "",
               "| method | dataset | sequence | " + " | ".join(names) + " | largest change |",
@@ -160,9 +160,15 @@ def render(tables: dict, stores: dict[str, tuple[Path, str]]) -> str:
     for idx in base.index:
         rte = [tables[n].loc[idx, "rte_rmse_m"] if idx in tables[n].index else np.nan for n in names]
         ate = [tables[n].loc[idx, "ate_rmse_m"] if idx in tables[n].index else np.nan for n in names]
-        change = max(relative_change(v[0], x) for v in (rte, ate) for x in v[1:])
+        change = _largest_change(rte, ate)
         lines.append(f"| {idx[0]} | {idx[1]} | {idx[2]} | " + " | ".join(_m(x) for x in rte) + f" | {_pct(change)} |")
     return "\n".join(lines) + "\n"
+
+
+def _largest_change(*per_setting: list[float]) -> float:
+    """The largest :func:`relative_change` of any setting against the first, over the
+    given metrics (each a list of values, one per setting)."""
+    return max(relative_change(values[0], x) for values in per_setting for x in values[1:])
 
 
 def _m(x: float) -> str:
