@@ -32,6 +32,7 @@ from romeo_harness.methods.priors.noise import (
     NOISE_PROFILES,
     NoiseConfig,
     PriorConfigError,
+    corrupted_noise,
     noise_profile,
 )
 
@@ -67,7 +68,11 @@ class MonoDepthConfig:
             default location under the weights root (``methods.priors.weights``).
         noise: the ORACLE's error model (ignored by the learned models).
         noise_profile: a named profile (``default``, ``biased``, ``good``, ``bad``) that
-            replaces ``noise``; give one or the other.
+            replaces ``noise``.
+        corruption, severity: the sweeps' axis instead: the ``good`` profile with one
+            corruption kind (``jitter``, ``blobs``, ``edges``, ``warp``, ``scale``) dialled
+            to ``severity`` in [0, 1] (:func:`methods.priors.noise.corrupted_noise`). Give
+            exactly one of ``noise`` settings, ``noise_profile``, or both of these.
         seed: the ORACLE's random stream is ``default_rng([seed, frame_index])``.
         input_size: network input side in pixels; None = the model's own (DPT: its
             config's square ``image_size``, 384; Depth-Anything-V2: 518 lower bound).
@@ -79,6 +84,8 @@ class MonoDepthConfig:
     weights: str | None = None
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     noise_profile: str | None = None
+    corruption: str | None = None
+    severity: float | None = None
     seed: int = 0
     input_size: int | None = None
     dpt_scale: float | None = None
@@ -87,6 +94,19 @@ class MonoDepthConfig:
     max_depth_m: float = 1000.0
 
     def __post_init__(self) -> None:
+        if (self.corruption is None) != (self.severity is None):
+            raise PriorConfigError(
+                "MonoDepthConfig: corruption and severity go together (the kind to dial and how "
+                f"far), got corruption={self.corruption!r}, severity={self.severity!r}"
+            )
+        if self.corruption is not None:
+            if self.noise_profile is not None or self.noise != NoiseConfig():
+                raise PriorConfigError(
+                    "MonoDepthConfig: corruption/severity dial one kind on top of the 'good' "
+                    "profile; they cannot be combined with noise_profile or noise settings "
+                    f"(got corruption={self.corruption!r}, noise_profile={self.noise_profile!r})"
+                )
+            corrupted_noise(self.corruption, self.severity)  # raises on a bad kind or value
         if self.noise_profile is not None:
             if self.noise_profile not in NOISE_PROFILES:
                 noise_profile(self.noise_profile)  # raises, listing the known names
@@ -113,7 +133,10 @@ class MonoDepthConfig:
             )
 
     def resolved_noise(self) -> NoiseConfig:
-        """The ORACLE's error model: the named profile if set, else ``noise``."""
+        """The ORACLE's error model: the corruption at its severity, the named profile,
+        or ``noise``, whichever is set."""
+        if self.corruption is not None:
+            return corrupted_noise(self.corruption, self.severity)
         return noise_profile(self.noise_profile) if self.noise_profile else self.noise
 
 

@@ -33,6 +33,11 @@ no ground truth):
    depths most) and a depth offset ``shift_m``.
 8. Clipped to ``[min_depth_m, max_depth_m]``: the output is finite and positive.
 
+Severity (:func:`corrupted_noise`): for the prior-corruption sweeps, one corruption kind
+at a time (``jitter``: per-frame scale, ``blobs``: wrong-depth regions, ``edges``: bleeding
+at discontinuities, ``warp``: low-frequency warp, ``scale``: global scale bias) is dialled
+from 0 (the ``good`` profile) to 1 (beyond ``bad`` for that kind) on top of ``good``.
+
 All randomness comes from ``np.random.default_rng([seed, frame_index])``, so the same
 (seed, frame) gives the same map bit for bit, independent of call order.
 
@@ -146,6 +151,47 @@ NOISE_PROFILES: dict[str, NoiseConfig] = {
         blob_rate=3.0, blob_radius=(0.08, 0.25), blob_factor=(1.5, 3.0),
     ),
 }
+
+
+# ----------------------------------------------------------------------------- severity
+
+# One corruption kind at a time on top of ``good``: severity 0 is ``good`` itself, 1 lies
+# beyond ``bad`` for that kind (each field's value at 1 is given beside ``bad``'s). The
+# kind's fields move linearly from ``good``'s value to the value at 1; nothing else changes.
+CORRUPTION_AT_ONE: dict[str, dict[str, float]] = {
+    "jitter": {"frame_scale_sigma": 0.4},  # per-frame log-scale; bad 0.1
+    "blobs": {"blob_rate": 6.0},  # wrong blobs per frame (larger and wronger than bad's); bad 3
+    "edges": {"edge_blur_px": 12.0},  # bleeding band half-width (px); bad 5
+    "warp": {"warp_sigma": 0.4},  # smooth log-depth field over 3 cells; bad 0.25
+    "scale": {"scale_bias": 2.0},  # global scale; bad 0.8, biased 1.5
+}
+_FIXED_WITH_KIND: dict[str, dict[str, object]] = {
+    "blobs": {"blob_radius": (0.1, 0.3), "blob_factor": (2.0, 4.0)},  # bad: (0.08, 0.25), (1.5, 3)
+    "warp": {"warp_cells": 3},  # bad's coarse field
+}
+CORRUPTION_KINDS: tuple[str, ...] = tuple(CORRUPTION_AT_ONE)
+
+
+def corrupted_noise(kind: str, severity: float) -> NoiseConfig:
+    """``good`` with one corruption kind dialled to ``severity`` in [0, 1] (0 = ``good``).
+
+    Raises:
+        PriorConfigError: unknown kind (the message lists them) or severity outside [0, 1].
+    """
+    if kind not in CORRUPTION_AT_ONE:
+        raise PriorConfigError(
+            f"unknown corruption kind {kind!r}; known: {', '.join(CORRUPTION_KINDS)}"
+        )
+    if not 0.0 <= float(severity) <= 1.0:
+        raise PriorConfigError(f"corruption severity must be in [0, 1], got {severity}")
+    good = NOISE_PROFILES["good"]
+    values: dict[str, object] = {}
+    for name, at_one in CORRUPTION_AT_ONE[kind].items():
+        at_zero = float(getattr(good, name))
+        values[name] = at_zero + float(severity) * (at_one - at_zero)
+    if severity > 0:
+        values.update(_FIXED_WITH_KIND.get(kind, {}))
+    return dataclasses.replace(good, **values)
 
 
 def noise_profile(name: str) -> NoiseConfig:

@@ -28,46 +28,76 @@ def grid_image(grey: np.ndarray, grid_shape: tuple[int, int]) -> np.ndarray:
     return cv2.resize(grey, (grid_shape[1], grid_shape[0]), interpolation=cv2.INTER_AREA)
 
 
+GATE_RESOLUTIONS = ("grid", "full")
+
+
 def photometric_error(window: WindowView, position: int,
-                      inv_depth: np.ndarray | torch.Tensor | None = None) -> float:
+                      inv_depth: np.ndarray | torch.Tensor | None = None,
+                      resolution: str = "grid") -> float:
     """eta for window keyframe ``position`` over its outgoing edges (NaN if none overlap).
 
-    Evaluated on the 1/8 grid, as the paper's p_i and d_i are: the images are area-averaged
-    to that resolution, so eta measures gross misregistration (a wrong depth scale moves
-    pixels by whole grid cells) rather than sub-pixel texture alignment. Pixels are weighted
-    by the flow confidence of the edge's last measurement (1 for an edge not yet measured).
+    ``grid`` (the default, as the paper's p_i and d_i live on the 1/8 grid): the images are
+    area-averaged to the grid, so eta measures gross misregistration (a wrong depth scale
+    moves pixels by whole grid cells) rather than sub-pixel texture alignment. ``full``:
+    the working-resolution images, with the grid's inverse depth upsampled bilinearly.
+    Pixels are weighted by the flow confidence of the edge's last measurement (1 for an
+    edge not yet measured).
 
     Args:
         window: the engine's read-only window (``engine.window``).
         inv_depth: (h, w) inverse depth to evaluate instead of the keyframe's current one.
+        resolution: ``grid`` or ``full``.
     """
+    if resolution not in GATE_RESOLUTIONS:
+        raise ValueError(f"gate resolution must be one of {GATE_RESOLUTIONS}, got {resolution!r}")
+    pairs = [(a, b) for a, b in window.pairs() if a == position]
+    if not pairs:
+        return float("nan")
     poses = torch.from_numpy(window.poses())
     rho = torch.from_numpy(window.inv_depths())
     if inv_depth is not None:
         rho[position] = torch.as_tensor(inv_depth, dtype=torch.float64)
-    h, w = window.grid_shape
+    if resolution == "grid":
+        h, w = window.grid_shape
+        intrinsics = torch.tensor(window.intrinsics, dtype=torch.float64)
+
+        def image(kf):
+            return grid_image(kf.grey, window.grid_shape)
+    else:
+        h, w = window[position].grey.shape
+        cam = window.working_camera
+        intrinsics = torch.tensor((cam.fx, cam.fy, cam.cx, cam.cy), dtype=torch.float64)
+        rho = torch.from_numpy(np.stack([cv2.resize(r, (w, h), interpolation=cv2.INTER_LINEAR)
+                                         for r in rho.numpy()]))
+
+        def image(kf):
+            return kf.grey
     source = window[position]
-    source_image = grid_image(source.grey, window.grid_shape)
-    pairs = [(a, b) for a, b in window.pairs() if a == position]
-    if not pairs:
-        return float("nan")
+    source_image = image(source)
     ii = torch.tensor([a for a, _ in pairs])
     jj = torch.tensor([b for _, b in pairs])
-    intrinsics = torch.tensor(window.intrinsics, dtype=torch.float64)
     rep = reproject(poses, rho, intrinsics, ii, jj)
     total, weight_sum = 0.0, 0.0
     for e, (_, b) in enumerate(pairs):
         coords = rep.coords[e].reshape(h, w, 2).numpy().astype(np.float32)
         inside = (rep.valid[e].reshape(h, w).numpy() & (coords[..., 0] >= 0) & (coords[..., 0] <= w - 1)
                   & (coords[..., 1] >= 0) & (coords[..., 1] <= h - 1))
-        warped = cv2.remap(grid_image(window[b].grey, window.grid_shape), coords[..., 0], coords[..., 1],
+        warped = cv2.remap(image(window[b]), coords[..., 0], coords[..., 1],
                            cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         edge = window.edges.get((source.frame_index, window[b].frame_index))
-        confidence = np.ones((h, w)) if edge is None else edge.confidence
+        confidence = np.ones((h, w)) if edge is None else edge_confidence(edge.confidence, (h, w))
         weight = confidence * inside
         total += float((weight * (source_image - warped) ** 2).sum())
         weight_sum += float(weight.sum())
     return total / weight_sum if weight_sum > 0 else float("nan")
+
+
+def edge_confidence(confidence: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The grid's flow confidence at ``shape`` (each cell's value over its pixels)."""
+    if confidence.shape == shape:
+        return confidence
+    return cv2.resize(np.asarray(confidence, np.float32), (shape[1], shape[0]),
+                      interpolation=cv2.INTER_NEAREST)
 
 
 @dataclass

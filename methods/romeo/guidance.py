@@ -24,11 +24,12 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
+from romeo_harness.methods.romeo.gate import GATE_RESOLUTIONS, AdaptiveGate, photometric_error
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
 from romeo_harness.methods.vo import DepthPrior, KeyframeView, WindowAccess, WindowView
 
 REGULARIZATION_MODES = ("adaptive", "always", "never")
+GATE_REFERENCES = ("initial", "keyframe")
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,14 @@ class GuidanceConfig:
     gate_warmup_keyframes: int = 12  # C_i = 0 while the initial graph is built
     alpha_outdoor: float = 1.75
     alpha_indoor: float = 1.5
+    # How eta is measured and what eta' is compared with. The paper: the 1/8 grid and
+    # eta_init of the initial graph. "keyframe": the same keyframe's eta with its BA depth
+    # after the first iteration (a reference that shares the keyframe's scene content).
+    gate_resolution: str = "grid"  # grid | full
+    gate_reference: str = "initial"  # initial | keyframe
+    # Also log eta' and eta for both resolutions and both references per keyframe (the
+    # prior-corruption sweeps score every rule on one run); costs 3 more eta per keyframe.
+    gate_diagnostics: bool = False
     use_mvs: bool = True
     mvs_after_iteration: int = 8  # Eq. 3 is checked after this BA iteration of a keyframe
     mvs_min_translation_m: float = 0.1
@@ -76,6 +85,17 @@ def pool_inverse_depth(depth_m: np.ndarray, factor: int, grid_shape: tuple[int, 
     return np.where(np.isnan(pooled), np.nanmedian(pooled), pooled)
 
 
+def prior_abs_rel(depth_m: np.ndarray, gt_depth_m: np.ndarray | None) -> float:
+    """Mean |d - d_gt| / d_gt over the pixels with ground truth (NaN without any)."""
+    if gt_depth_m is None:
+        return float("nan")
+    gt = np.asarray(gt_depth_m, np.float64)
+    valid = np.isfinite(gt) & (gt > 0)
+    if not valid.any():
+        return float("nan")
+    return float(np.mean(np.abs(np.asarray(depth_m, np.float64)[valid] - gt[valid]) / gt[valid]))
+
+
 @dataclass
 class _KeyframeGuidance:
     mono_inv_depth: torch.Tensor  # (h, w) the prior at initialisation
@@ -84,26 +104,46 @@ class _KeyframeGuidance:
     eta_prime: float = float("nan")
     mvs: bool = False
     gt_depth_m: np.ndarray | None = None  # for an ORACLE MVS only (working resolution)
+    prior_abs_rel: float = float("nan")  # the prior's AbsRel against GT depth, where known
+    gate_terms: dict[str, float] = field(default_factory=dict)  # gate_diagnostics only
 
 
 @dataclass
 class GuidanceLog:
-    """Per-keyframe decisions, for diagnostics and the ablation tables."""
+    """Per-keyframe decisions, for diagnostics and the ablation tables.
+
+    ``eta_prime`` is NaN where the gate did not decide (warm-up, or not the adaptive mode);
+    ``prior_abs_rel`` is the mono prior's AbsRel against the frame's ground-truth depth
+    (NaN without GT depth): the truth the prior-corruption sweeps score the gate against.
+    """
 
     frames: list[int] = field(default_factory=list)
     gate: list[bool] = field(default_factory=list)
     eta_prime: list[float] = field(default_factory=list)
     mvs: list[bool] = field(default_factory=list)
+    prior_abs_rel: list[float] = field(default_factory=list)
     eta_init: float = float("nan")
+    # gate_diagnostics: name -> per-keyframe values (NaN where the gate did not decide)
+    # and the initial references per resolution.
+    gate_terms: dict[str, list[float]] = field(default_factory=dict)
+    eta_init_by_resolution: dict[str, float] = field(default_factory=dict)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {
+        terms = {f"guidance_{name}": np.asarray(values, np.float64)
+                 for name, values in self.gate_terms.items()}
+        terms |= {f"guidance_eta_init_{res}": np.asarray([value], np.float64)
+                  for res, value in self.eta_init_by_resolution.items()}
+        return terms | {
             "guidance_frames": np.asarray(self.frames, np.int64),
             "guidance_gate": np.asarray(self.gate, bool),
             "guidance_eta_prime": np.asarray(self.eta_prime, np.float64),
             "guidance_mvs": np.asarray(self.mvs, bool),
+            "guidance_prior_abs_rel": np.asarray(self.prior_abs_rel, np.float64),
             "guidance_eta_init": np.asarray([self.eta_init], np.float64),
         }
+
+
+_GATE_TERMS = tuple(f"eta_{kind}_{res}" for kind in ("prime", "ba", "final") for res in GATE_RESOLUTIONS)
 
 
 class RomeoDepth:
@@ -114,6 +154,12 @@ class RomeoDepth:
         if config.regularization not in REGULARIZATION_MODES:
             raise ValueError(f"guidance.regularization must be one of {REGULARIZATION_MODES}, "
                              f"got {config.regularization!r}")
+        if config.gate_resolution not in GATE_RESOLUTIONS:
+            raise ValueError(f"guidance.gate_resolution must be one of {GATE_RESOLUTIONS}, "
+                             f"got {config.gate_resolution!r}")
+        if config.gate_reference not in GATE_REFERENCES:
+            raise ValueError(f"guidance.gate_reference must be one of {GATE_REFERENCES}, "
+                             f"got {config.gate_reference!r}")
         self.mono, self.mvs, self.config = mono, mvs, config
         self.grid_factor = grid_factor
         alpha = config.alpha_outdoor if environment == "outdoor" else config.alpha_indoor
@@ -145,7 +191,8 @@ class RomeoDepth:
         h, w = grid_shape[0] * self.grid_factor, grid_shape[1] * self.grid_factor
         keep_gt = gt_depth is not None and self.mvs is not None and getattr(self.mvs, "is_oracle", False)
         self.keyframes[frame_index] = _KeyframeGuidance(
-            rho_t, 1.0 / rho_t, gate=always, gt_depth_m=gt_depth[:h, :w] if keep_gt else None)
+            rho_t, 1.0 / rho_t, gate=always, gt_depth_m=gt_depth[:h, :w] if keep_gt else None,
+            prior_abs_rel=prior_abs_rel(depth, gt_depth))
         return rho
 
     def prior(self, keyframe_indices, confidence):
@@ -168,9 +215,7 @@ class RomeoDepth:
         if state is None:
             return False
         if iteration == 1 and self.config.regularization == "adaptive" and self.gate.active:
-            eta_prime = photometric_error(window, len(window) - 1, state.mono_inv_depth)
-            state.eta_prime = eta_prime
-            state.gate = self.gate.decide(eta_prime)
+            self._decide_gate(window, state)
         if (iteration == self.config.mvs_after_iteration and self.config.use_mvs
                 and self.mvs is not None and len(window) >= 3
                 and window.n_keyframes > self.config.gate_warmup_keyframes):
@@ -183,13 +228,46 @@ class RomeoDepth:
         state = self.keyframes.get(newest.frame_index)
         if (self.config.regularization == "adaptive" and not self.gate.active
                 and window.n_keyframes >= self.config.gate_warmup_keyframes):
-            self.gate.set_initial(photometric_error(window, len(window) - 1))
+            resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (self.config.gate_resolution,)
+            initial = {res: photometric_error(window, len(window) - 1, resolution=res) for res in resolutions}
+            self.gate.set_initial(initial[self.config.gate_resolution])
             self.log.eta_init = self.gate.eta_init if self.gate.active else float("nan")
+            if self.gate.active and self.config.gate_diagnostics:
+                self.log.eta_init_by_resolution = dict(initial)
+        if state is not None and self.config.gate_diagnostics and self.gate.active:
+            for res in GATE_RESOLUTIONS:  # the keyframe's eta with its final BA depth
+                state.gate_terms[f"eta_final_{res}"] = photometric_error(window, len(window) - 1,
+                                                                         resolution=res)
         if state is not None:
             self.log.frames.append(newest.frame_index)
             self.log.gate.append(state.gate)
             self.log.eta_prime.append(state.eta_prime)
             self.log.mvs.append(state.mvs)
+            self.log.prior_abs_rel.append(state.prior_abs_rel)
+            if self.config.gate_diagnostics:
+                for name in _GATE_TERMS:
+                    self.log.gate_terms.setdefault(name, []).append(state.gate_terms.get(name, float("nan")))
+
+    def _decide_gate(self, window: WindowView, state: _KeyframeGuidance) -> None:
+        """C_i of the newest keyframe (Eq. 2) by the configured resolution and reference;
+        with ``gate_diagnostics`` every term of every rule is kept beside it."""
+        newest = len(window) - 1
+        chosen = self.config.gate_resolution
+        resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (chosen,)
+        terms = {}
+        for res in resolutions:
+            terms[f"eta_prime_{res}"] = photometric_error(window, newest, state.mono_inv_depth, res)
+            if self.config.gate_diagnostics or self.config.gate_reference == "keyframe":
+                terms[f"eta_ba_{res}"] = photometric_error(window, newest, None, res)
+        state.eta_prime = terms[f"eta_prime_{chosen}"]
+        if self.config.gate_reference == "initial":
+            state.gate = self.gate.decide(state.eta_prime)
+        else:
+            reference = terms[f"eta_ba_{chosen}"]
+            state.gate = bool(np.isfinite(state.eta_prime) and np.isfinite(reference)
+                              and state.eta_prime < self.gate.alpha * reference)
+        if self.config.gate_diagnostics:
+            state.gate_terms = terms
 
     # ------------------------------------------------------------ MVS
 

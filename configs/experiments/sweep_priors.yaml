@@ -1,0 +1,34 @@
+# `make sweep-priors`: RoMeO's claim on corrupted priors. The ORACLE mono prior (ground
+# truth + noise) starts at the "good" profile (AbsRel ~0.025) and one corruption kind at a
+# time is dialled from severity 0 to 1 (beyond "bad" for that kind; the values at 1 are in
+# methods/priors/noise.py, CORRUPTION_AT_ONE): per-frame scale jitter, wrong-depth blobs,
+# edge bleeding, low-frequency warp, global scale bias. Each point runs RoMeO-VO (the
+# adaptive gate, Eq. 2), always-regularise and no-regularisation; no depth prior (DROID-VO)
+# runs once. Three bench sequences: two outdoor (KITTI 90: a car at 10 fps; 4Seasons
+# 2030-01-01: a car at 30 fps, grey, strong exposure sway) and one indoor (TUM office,
+# hand-held). RoMeO-VO logs every term of the gate (gate_diagnostics), so the report can
+# score the paper's rule and the alternatives on the same keyframes.
+experiment:
+  name: sweep_priors
+  out: outputs/sweep_priors
+  synthetic: {variant: bench, seed: 0, root: outputs/synthetic_bench}
+  datasets:
+    - {name: kitti, sequences: ["90"]}
+    - {name: four_seasons, sequences: [recording_2030-01-01_12-00-00]}
+    - {name: tum_rgbd, sequences: [rgbd_dataset_freiburg1_synth_office]}
+  trials: 1
+  timeout_s: 1800
+  alignment: [se3, sim3]
+  metrics: [ate_rmse_m, rte_rmse_m, sim3_scale, ref_path_length_m, tracking_rate_pct, fps]
+  eval: {max_dt_s: 0.01, rpe_delta: 1, rpe_delta_unit: frames}
+sweep:
+  kinds: [jitter, blobs, edges, warp, scale]
+  severities: [0.0, 0.33, 0.67, 1.0]
+  corrupted_abs_rel: 0.15
+  adaptive_variant: romeo_vo
+  variants:
+    romeo_vo: {method: romeo_vo, conf: {guidance: {regularization: adaptive, gate_diagnostics: true}}}
+    romeo_always_regularize: {method: romeo_vo, conf: {guidance: {regularization: always}}}
+    romeo_no_regularization: {method: romeo_vo, conf: {guidance: {regularization: never}}}
+  baselines:
+    romeo_no_depth_prior: {method: droid_vo}
