@@ -123,6 +123,7 @@ class GuidanceLog:
     mvs: list[bool] = field(default_factory=list)
     prior_abs_rel: list[float] = field(default_factory=list)
     eta_init: float = float("nan")
+    alpha: float = float("nan")  # the gate's threshold factor for this sequence's environment
     # gate_diagnostics: name -> per-keyframe values (NaN where the gate did not decide)
     # and the initial references per resolution.
     gate_terms: dict[str, list[float]] = field(default_factory=dict)
@@ -140,6 +141,7 @@ class GuidanceLog:
             "guidance_mvs": np.asarray(self.mvs, bool),
             "guidance_prior_abs_rel": np.asarray(self.prior_abs_rel, np.float64),
             "guidance_eta_init": np.asarray([self.eta_init], np.float64),
+            "guidance_alpha": np.asarray([self.alpha], np.float64),
         }
 
 
@@ -165,7 +167,7 @@ class RomeoDepth:
         alpha = config.alpha_outdoor if environment == "outdoor" else config.alpha_indoor
         self.gate = AdaptiveGate(alpha, config.gate_warmup_keyframes)
         self.keyframes: dict[int, _KeyframeGuidance] = {}
-        self.log = GuidanceLog()
+        self.log = GuidanceLog(alpha=alpha)
         self._frame: tuple[int, np.ndarray, np.ndarray | None] | None = None
 
     def set_frame(self, frame_index: int, image: np.ndarray, gt_depth_m: np.ndarray | None) -> None:
