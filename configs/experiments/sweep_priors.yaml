@@ -4,7 +4,9 @@
 # methods/priors/noise.py, CORRUPTION_AT_ONE): per-frame scale jitter, wrong-depth blobs,
 # edge bleeding, low-frequency warp, global scale bias. Each point runs RoMeO-VO (the
 # adaptive gate, Eq. 2), always-regularise and no-regularisation; no depth prior (DROID-VO)
-# runs once. Three bench sequences: two outdoor (KITTI 90: a car at 10 fps; 4Seasons
+# runs once. The first 120 frames of three bench sequences (49 points x 3 runs take about
+# an hour on 2 cores; 120 frames leave the gate 30-50 decided keyframes per run past its
+# 12 warm-up keyframes): two outdoor (KITTI 90: a car at 10 fps; 4Seasons
 # 2030-01-01: a car at 30 fps, grey, strong exposure sway) and one indoor (TUM office,
 # hand-held). RoMeO-VO logs every term of the gate (gate_diagnostics), so the report can
 # score the paper's rule and the alternatives on the same keyframes.
@@ -13,9 +15,9 @@ experiment:
   out: outputs/sweep_priors
   synthetic: {variant: bench, seed: 0, root: outputs/synthetic_bench}
   datasets:
-    - {name: kitti, sequences: ["90"]}
-    - {name: four_seasons, sequences: [recording_2030-01-01_12-00-00]}
-    - {name: tum_rgbd, sequences: [rgbd_dataset_freiburg1_synth_office]}
+    - {name: kitti, sequences: ["90"], options: {max_frames: 120}}
+    - {name: four_seasons, sequences: [recording_2030-01-01_12-00-00], options: {max_frames: 120}}
+    - {name: tum_rgbd, sequences: [rgbd_dataset_freiburg1_synth_office], options: {max_frames: 120}}
   trials: 1
   timeout_s: 1800
   alignment: [se3, sim3]

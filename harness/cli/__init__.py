@@ -28,6 +28,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "regress": ("romeo_harness.cli.run", "rerun the regression experiment against the baseline"),
     "datasets": ("romeo_harness.cli.datasets", "inspect dataset downloads"),
     "synth": ("romeo_harness.cli.synth", "generate the synthetic pseudo-benchmarks"),
+    "sweep-priors": ("romeo_harness.cli.sweep", "the prior-corruption sweep and the gate's report"),
     "table": ("romeo_harness.cli.table", "the paper's tables from results"),
     "figures": ("romeo_harness.cli.figures", "trajectory, residual-flow and error figures"),
     "export": ("romeo_harness.cli.export", "a run's point cloud, rerun recording and COLMAP model"),
