@@ -4,7 +4,7 @@ PY := .venv/bin/python
 STAMP := .venv/.installed
 
 .PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
-	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real bench-stability clean-venv
+	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real bench-stability sweep-priors clean-venv
 
 setup: $(STAMP)
 
@@ -173,6 +173,17 @@ bench-real: $(STAMP)
 bench-stability: $(STAMP)
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
 	$(PY) -m romeo_harness.bench.stability --out reports/bench/stability.md
+
+# RoMeO's claim on corrupted priors: five corruption kinds x four severities x RoMeO-VO,
+# always-regularise and no-regularisation (no depth prior once) on three bench sequences,
+# resumable in outputs/sweep_priors; then the photometric signal with ground-truth poses:
+# reports/sweep_priors/ (about 35 min on 2 cores).
+sweep-priors: $(STAMP)
+	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
+	OMP_NUM_THREADS=1 $(PY) -m harness sweep-priors configs/experiments/sweep_priors.yaml --jobs 2 \
+	    --out reports/sweep_priors
+	OMP_NUM_THREADS=1 $(PY) -m romeo_harness.bench.gate_signal --jobs 2 --out reports/sweep_priors/gate_signal.md
+	$(PY) -m harness report-index
 
 clean-venv:
 	rm -rf .venv

@@ -115,7 +115,12 @@ class RomeoVO(VOMethod):
         self._engine = VOEngine(camera, flow, self.conf.engine, depth=self._guidance)
         self._mono_name = mono.name + (" (ORACLE: ground truth + noise)" if mono.is_oracle else "")
         self._mvs_name = "none" if mvs is None else mvs.name + (" (ORACLE)" if mvs.is_oracle else "")
-        self._depth_prior = DepthPrior(self.conf.mono.model, mono.is_oracle, bool(self._fallback_reason))
+        oracle_gate = self.conf.guidance.regularization == "oracle"  # reads GT depth to decide C_i
+        if oracle_gate and first.depth_m is None:
+            raise MethodError(f"{self._info.dataset}/{self._info.name}: guidance.regularization 'oracle' "
+                              "decides from ground-truth depth, and this dataset has none")
+        self._depth_prior = DepthPrior(self.conf.mono.model, mono.is_oracle or oracle_gate,
+                                       bool(self._fallback_reason))
         self._mvs_oracle = mvs is not None and mvs.is_oracle
         logger.info("%s/%s: mono prior %s, MVS %s, regularisation %s", self._info.dataset,
                     self._info.name, self._mono_name, self._mvs_name, self.conf.guidance.regularization)
@@ -137,7 +142,8 @@ class RomeoVO(VOMethod):
     def declared_facts(self) -> MethodFacts:
         """ORACLE inputs: the flow by config; the priors as built (the mono ORACLE may be
         the fallback), or as configured when the run stopped before its first frame."""
-        configured = DepthPrior(self.conf.mono.model, oracle=self.conf.mono.model == "oracle")
+        configured = DepthPrior(self.conf.mono.model, oracle=self.conf.mono.model == "oracle"
+                                or self.conf.guidance.regularization == "oracle")
         mvs_oracle = self.conf.guidance.use_mvs and self.conf.mvs.model == "oracle"
         return oracle_facts(depth_prior=getattr(self, "_depth_prior", configured),
                             gt_flow=self.conf.flow.model == "oracle",

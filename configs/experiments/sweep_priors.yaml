@@ -3,8 +3,8 @@
 # time is dialled from severity 0 to 1 (beyond "bad" for that kind; the values at 1 are in
 # methods/priors/noise.py, CORRUPTION_AT_ONE): per-frame scale jitter, wrong-depth blobs,
 # edge bleeding, low-frequency warp, global scale bias. Each point runs RoMeO-VO (the
-# adaptive gate, Eq. 2), always-regularise and no-regularisation; no depth prior (DROID-VO)
-# runs once. The first 120 frames of three bench sequences (49 points x 3 runs take about
+# adaptive gate, Eq. 2), always-regularise, no-regularisation and RoMeO-VO with an ORACLE
+# gate; no depth prior (DROID-VO) runs once. The first 120 frames of three bench sequences (49 points x 3 runs take about
 # an hour on 2 cores; 120 frames leave the gate 30-50 decided keyframes per run past its
 # 12 warm-up keyframes): two outdoor (KITTI 90: a car at 10 fps; 4Seasons
 # 2030-01-01: a car at 30 fps, grey, strong exposure sway) and one indoor (TUM office,
@@ -32,5 +32,11 @@ sweep:
     romeo_vo: {method: romeo_vo, conf: {guidance: {regularization: adaptive, gate_diagnostics: true}}}
     romeo_always_regularize: {method: romeo_vo, conf: {guidance: {regularization: always}}}
     romeo_no_regularization: {method: romeo_vo, conf: {guidance: {regularization: never}}}
+    # ORACLE diagnostic: the gate a perfect detector would be (C_i from the prior's true
+    # AbsRel, after the same warm-up): separates the gate's detection from its use.
+    romeo_oracle_gate: {method: romeo_vo, conf: {guidance: {regularization: oracle}}}
+    # ... and without the warm-up (regularising clean priors from the first keyframe).
+    romeo_oracle_gate_no_warmup:
+      {method: romeo_vo, conf: {guidance: {regularization: oracle, gate_warmup_keyframes: 0}}}
   baselines:
     romeo_no_depth_prior: {method: droid_vo}

@@ -6,10 +6,11 @@ a property of the images and the prior, not of the VO engine; this bench measure
 ground truth in every place the engine would estimate: ground-truth poses, and eta of the
 same keyframe under its ground-truth depth as the scene's own error.
 
-For every third frame i of a sequence (neighbours i - gap and i + gap, as a keyframe and
-its window edges) and every corruption kind at severities 0.33, 0.67 and 1, it computes
+For every third frame i of a sequence (neighbours i - gap and i + gap, 0.2 s away, as a
+keyframe and its window edges) and every corruption kind at severities 0.33, 0.67 and 1, it computes
 eta with the corrupted prior and with the ground-truth depth, at the 1/8 grid and at full
-resolution, and scores two detectors of "AbsRel > 0.15" by their AUC (the probability
+resolution and at full resolution with a gain and offset fitted per edge (exposure
+changes divided out), and scores two detectors of "AbsRel > 0.15" by their AUC (the probability
 that a corrupted keyframe scores above a clean one; 0.5 = chance, 1 = perfect):
 
 - fixed reference: eta_prior / (median eta_gt of the sequence), the best a single
@@ -31,7 +32,7 @@ import numpy as np
 
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.methods.priors.noise import CORRUPTION_KINDS, corrupted_noise, noisy_depth
-from romeo_harness.methods.romeo.gate import GATE_RESOLUTIONS, photometric_error
+from romeo_harness.methods.romeo.gate import photometric_error
 from romeo_harness.methods.romeo.guidance import pool_inverse_depth, prior_abs_rel
 from romeo_harness.methods.vo import KeyframeView, WindowView
 from romeo_harness.run.job import dataset_class
@@ -39,8 +40,10 @@ from romeo_harness.run.provenance import collect_provenance, now_utc
 from romeo_harness.run.sweep import load_sweep
 
 SEVERITIES = (0.33, 0.67, 1.0)
+# how eta is measured: (label, resolution, brightness model)
+MEASURES = (("grid", "grid", "none"), ("full", "full", "none"), ("full+affine", "full", "affine"))
 GRID_FACTOR = 8
-GAP, STRIDE, FIRST = 2, 3, 5
+GAP_S, STRIDE = 0.2, 3  # neighbours 0.2 s before and after (2 frames on KITTI, 6 at 30 fps)
 
 
 def auc(positive: np.ndarray, negative: np.ndarray) -> float:
@@ -70,15 +73,16 @@ def sequence_rows(dataset: str, root: str, sequence: str, corrupted_abs_rel: flo
     stamps = seq.gt.timestamps_s
     cam_from_world = [np.linalg.inv(seq.gt.world_from_cam[int(np.argmin(np.abs(stamps - f.timestamp_s)))])
                       for f in frames]
+    gap = max(1, round(GAP_S / float(np.median(np.diff([f.timestamp_s for f in frames])))))
     rows = []
-    for i in range(FIRST, len(frames) - GAP, STRIDE):
+    for i in range(gap, len(frames) - gap, STRIDE):
         gt_depth = frames[i].depth_m[:height, :width]
         rho_gt = pool_inverse_depth(gt_depth, GRID_FACTOR, grid_shape)
         views = tuple(KeyframeView(frames[k].index, _grey(frames[k], height, width), cam_from_world[k], rho_gt)
-                      for k in (i - GAP, i + GAP, i))
+                      for k in (i - gap, i + gap, i))
         window = WindowView(views, grid_shape, (grid_cam.fx, grid_cam.fy, grid_cam.cx, grid_cam.cy),
                             working, edge_radius=2, n_keyframes=len(views))
-        eta_gt = {res: photometric_error(window, 2, None, res) for res in GATE_RESOLUTIONS}
+        eta_gt = {name: photometric_error(window, 2, None, res, bright) for name, res, bright in MEASURES}
         for kind in CORRUPTION_KINDS:
             for severity in SEVERITIES:
                 prior = noisy_depth(frames[i].depth_m, corrupted_noise(kind, severity), 0, frames[i].index)
@@ -86,9 +90,9 @@ def sequence_rows(dataset: str, root: str, sequence: str, corrupted_abs_rel: flo
                 rho = pool_inverse_depth(prior, GRID_FACTOR, grid_shape)
                 row = {"sequence": f"{dataset}/{sequence}", "frame": frames[i].index, "kind": kind,
                        "severity": severity, "abs_rel": prior_abs_rel(prior, gt_depth)}
-                for res in GATE_RESOLUTIONS:
-                    row[f"eta_gt_{res}"] = eta_gt[res]
-                    row[f"eta_prior_{res}"] = photometric_error(window, 2, rho, res)
+                for name, res, bright in MEASURES:
+                    row[f"eta_gt_{name}"] = eta_gt[name]
+                    row[f"eta_prior_{name}"] = photometric_error(window, 2, rho, res, bright)
                 rows.append(row)
     for row in rows:
         row["corrupted"] = row["abs_rel"] > corrupted_abs_rel
@@ -105,8 +109,8 @@ def summarise(rows: list[dict]) -> list[list[str]]:
     for (sequence, kind), group in table.groupby(["sequence", "kind"], sort=False):
         corrupted = group["corrupted"].to_numpy(bool)
         cells = [sequence, kind, f"{corrupted.mean():.2f}"]
-        for res in GATE_RESOLUTIONS:
-            gt, prior = group[f"eta_gt_{res}"].to_numpy(float), group[f"eta_prior_{res}"].to_numpy(float)
+        for name, _, _ in MEASURES:
+            gt, prior = group[f"eta_gt_{name}"].to_numpy(float), group[f"eta_prior_{name}"].to_numpy(float)
             spread = np.nanpercentile(gt, 90) / np.nanpercentile(gt, 10)
             fixed, own = prior / np.nanmedian(gt), prior / gt
             cells += [f"{spread:.1f}", _auc(fixed, corrupted), _auc(own, corrupted)]
@@ -122,13 +126,14 @@ def _auc(score: np.ndarray, corrupted: np.ndarray) -> str:
 
 def render(summary: list[list[str]], corrupted_abs_rel: float) -> str:
     prov = collect_provenance()
-    header = ["sequence", "kind", "corrupted share", "grid: eta_gt p90/p10", "grid: AUC fixed ref",
-              "grid: AUC own ref", "full: eta_gt p90/p10", "full: AUC fixed ref", "full: AUC own ref"]
+    header = ["sequence", "kind", "corrupted share"]
+    header += [f"{name}: {what}" for name, _, _ in MEASURES
+               for what in ("eta_gt p90/p10", "AUC fixed ref", "AUC own ref")]
     lines = [
         "# What the photometric error can tell about a prior (ground-truth poses, no engine)",
         "",
         "Generated by `make sweep-priors` (`python -m romeo_harness.bench.gate_signal`); never edited by hand.",
-        f"Every {STRIDE}rd frame from frame {FIRST}, with neighbours at -{GAP} and +{GAP} frames and ground-truth "
+        f"Every {STRIDE}rd frame, with neighbours {GAP_S:g} s before and after and ground-truth "
         "poses; each corruption kind at severities " + ", ".join(f"{s:g}" for s in SEVERITIES) + " pooled. "
         f"Corrupted: AbsRel > {corrupted_abs_rel:g}. AUC: the chance that a corrupted keyframe's score beats a "
         "clean one's (0.5 = chance). Fixed ref: eta_prior over the sequence's median eta_gt (a perfect eta_init); "

@@ -20,7 +20,7 @@ C_i = 0 over clean ones. Only keyframes the gate decided count (not its warm-up)
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,8 @@ LABELS = {
     "romeo_always_regularize": "always regularise",
     "romeo_no_regularization": "no regularisation",
     "romeo_no_depth_prior": "no depth prior",
+    "romeo_oracle_gate": "RoMeO-VO, ORACLE gate [ORACLE]",
+    "romeo_oracle_gate_no_warmup": "RoMeO-VO, ORACLE gate, no warm-up [ORACLE]",
 }
 
 
@@ -200,48 +202,62 @@ class GoalCheck:
 
 
 def check_goals(runs: pd.DataFrame, conf: pd.DataFrame, adaptive: str, always: str, never: str,
-                no_prior: str | None) -> list[GoalCheck]:
-    """The issue's goals on the kinds the gate can detect, per sequence and severity."""
+                no_prior: str | None, oracle_gates: Sequence[str] = ()) -> list[GoalCheck]:
+    """The issue's goals on the kinds the gate can detect, per sequence and severity; for
+    each of ``oracle_gates``, its RTE goals too (what a perfect detector would give)."""
     checks = []
-    rel, floor = RTE_TOLERANCE
     for kind in DETECTABLE_KINDS:
-        sub = runs[(runs["kind"] == kind)]
-        if sub.empty:
-            continue
-        pivot = sub.pivot_table(index=["dataset", "sequence", "severity"], columns="variant",
-                                values="rte_m", aggfunc="first", dropna=False)
-        fails_best, fails_prior, n = [], [], 0
-        for (dataset, sequence, severity), row in pivot.iterrows():
-            gate, pair = row.get(adaptive, np.nan), [row.get(always, np.nan), row.get(never, np.nan)]
-            if not np.isfinite(pair).any():
-                continue  # neither comparison ran (yet): not a point
-            best = float(np.nanmin(pair))
-            n += 1
-            where = f"{dataset}/{sequence} s={severity:g}"
-            if not np.isfinite(gate) or gate > best + max(rel * best, floor):
-                fails_best.append(f"{where}: {_m(gate)} vs {_m(best)}")
-            if no_prior is not None and np.isfinite(row.get(no_prior, np.nan)) and not (
-                    np.isfinite(gate) and gate <= row[no_prior]):
-                fails_prior.append(f"{where}: {_m(gate)} vs {_m(row[no_prior])}")
-        checks.append(GoalCheck("RTE within max(10 %, 2 mm) of the better of always/never", kind,
-                                not fails_best, f"{n - len(fails_best)}/{n} points; misses: "
-                                + ("; ".join(fails_best) or "none")))
-        if no_prior is not None:
-            checks.append(GoalCheck("RTE never worse than no depth prior", kind, not fails_prior,
-                                    f"{n - len(fails_prior)}/{n} points; misses: "
-                                    + ("; ".join(fails_prior) or "none")))
-        rows = conf[conf["kind"] == kind] if not conf.empty else conf
-        high = rows[rows["severity"] >= RECALL_FROM_SEVERITY] if not rows.empty else rows
-        recall = [f"s={r.severity:g}: {_ratio(r.recall)}" for r in high.itertuples()]
-        ok = (not high.empty and high["recall"].notna().all() and (high["recall"] >= RECALL_GOAL).all())
-        checks.append(GoalCheck(f"recall >= {RECALL_GOAL} at severity >= {RECALL_FROM_SEVERITY}", kind, bool(ok),
-                                ", ".join(recall) or "no decided keyframe"))
+        checks += _rte_goals(runs, kind, adaptive, always, never, no_prior)
+        checks += _recall_goal(conf, kind)
     zero = conf[conf["severity"] == 0] if not conf.empty else conf
     if not zero.empty:
         fa = float(zero["false_alarm"].iloc[0])
         checks.append(GoalCheck(f"false alarms < {FALSE_ALARM_GOAL} at severity 0", "good prior",
                                 bool(fa < FALSE_ALARM_GOAL), _ratio(fa)))
+    for variant in oracle_gates:
+        if (runs["variant"] == variant).any():
+            for kind in DETECTABLE_KINDS:
+                checks += [replace(c, goal=f"{label(variant)}: {c.goal}")
+                           for c in _rte_goals(runs, kind, variant, always, never, no_prior)]
     return checks
+
+
+def _rte_goals(runs: pd.DataFrame, kind: str, adaptive: str, always: str, never: str,
+               no_prior: str | None) -> list[GoalCheck]:
+    sub = runs[runs["kind"] == kind]
+    if sub.empty:
+        return []
+    rel, floor = RTE_TOLERANCE
+    pivot = sub.pivot_table(index=["dataset", "sequence", "severity"], columns="variant",
+                            values="rte_m", aggfunc="first", dropna=False)
+    fails_best, fails_prior, n = [], [], 0
+    for (dataset, sequence, severity), row in pivot.iterrows():
+        gate, pair = row.get(adaptive, np.nan), [row.get(always, np.nan), row.get(never, np.nan)]
+        if not np.isfinite(pair).any():
+            continue  # neither comparison ran (yet): not a point
+        best = float(np.nanmin(pair))
+        n += 1
+        where = f"{dataset}/{sequence} s={severity:g}"
+        if not np.isfinite(gate) or gate > best + max(rel * best, floor):
+            fails_best.append(f"{where}: {_m(gate)} vs {_m(best)}")
+        prior = row.get(no_prior, np.nan) if no_prior is not None else np.nan
+        if np.isfinite(prior) and not (np.isfinite(gate) and gate <= prior):
+            fails_prior.append(f"{where}: {_m(gate)} vs {_m(prior)}")
+    checks = [GoalCheck("RTE within max(10 %, 2 mm) of the better of always/never", kind, not fails_best,
+                        f"{n - len(fails_best)}/{n} points; misses: " + ("; ".join(fails_best) or "none"))]
+    if no_prior is not None:
+        checks.append(GoalCheck("RTE never worse than no depth prior", kind, not fails_prior,
+                                f"{n - len(fails_prior)}/{n} points; misses: " + ("; ".join(fails_prior) or "none")))
+    return checks
+
+
+def _recall_goal(conf: pd.DataFrame, kind: str) -> list[GoalCheck]:
+    rows = conf[conf["kind"] == kind] if not conf.empty else conf
+    high = rows[rows["severity"] >= RECALL_FROM_SEVERITY] if not rows.empty else rows
+    recall = [f"s={r.severity:g}: {_ratio(r.recall)}" for r in high.itertuples()]
+    ok = not high.empty and high["recall"].notna().all() and (high["recall"] >= RECALL_GOAL).all()
+    return [GoalCheck(f"recall >= {RECALL_GOAL} at severity >= {RECALL_FROM_SEVERITY}", kind, bool(ok),
+                      ", ".join(recall) or "no corrupted keyframe decided")]
 
 
 def variant_order(means: pd.DataFrame, kind: str, metric: str = "rte_m") -> str:
@@ -287,7 +303,7 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
 
 
 def render(results: SweepResults, grid: SweepGrid, store_root: Path, always: str, never: str,
-           no_prior: str | None) -> str:
+           no_prior: str | None, oracle_gates: Sequence[str] = ()) -> str:
     """The report's Markdown."""
     runs, keyframes = results.runs, results.keyframes
     means = mean_errors(runs)
@@ -316,7 +332,7 @@ def render(results: SweepResults, grid: SweepGrid, store_root: Path, always: str
         "",
         *_table(["goal", "kind", "met", "detail"],
                 [(c.goal, c.kind, "yes" if c.passed else "**no**", c.detail)
-                 for c in check_goals(runs, conf, adaptive, always, never, no_prior)]),
+                 for c in check_goals(runs, conf, adaptive, always, never, no_prior, oracle_gates)]),
         "",
         "## Ordering of the variants (mean RTE over severities, best first)",
         "",
@@ -414,12 +430,14 @@ def _rule_row(name: str, decisions: pd.Series, keyframes: pd.DataFrame) -> list[
 
 def write_report(results: SweepResults, grid: SweepGrid, store_root: Path, out_dir: Path | str,
                  always: str = "romeo_always_regularize", never: str = "romeo_no_regularization",
-                 no_prior: str | None = "romeo_no_depth_prior") -> list[Path]:
+                 no_prior: str | None = "romeo_no_depth_prior",
+                 oracle_gates: Sequence[str] = ("romeo_oracle_gate", "romeo_oracle_gate_no_warmup"),
+                 ) -> list[Path]:
     """Write the Markdown, the CSVs and one figure per kind; returns the paths."""
     out_dir = Path(out_dir)
     (out_dir / "figures").mkdir(parents=True, exist_ok=True)
     written = [out_dir / "sweep_priors.md", out_dir / "sweep_priors_runs.csv", out_dir / "gate_keyframes.csv"]
-    atomic_write_text(written[0], render(results, grid, store_root, always, never, no_prior))
+    atomic_write_text(written[0], render(results, grid, store_root, always, never, no_prior, oracle_gates))
     atomic_write_text(written[1], results.runs.to_csv(index=False, float_format="%.6g"))
     atomic_write_text(written[2], results.keyframes.to_csv(index=False, float_format="%.6g"))
     means = mean_errors(results.runs)

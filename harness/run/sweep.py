@@ -101,7 +101,10 @@ def load_sweep(path: Path | str) -> tuple[ExperimentConfig, SweepGrid, list[Swee
     data = load_yaml(path)
     if not isinstance(data, Mapping) or set(data) != {"experiment", "sweep"}:
         raise ConfigError(f"{path}: a sweep file has exactly two blocks, experiment: and sweep:")
-    grid = build_config(SweepGrid, data["sweep"], where=f"{path}: sweep")
+    try:
+        grid = build_config(SweepGrid, data["sweep"], where=f"{path}: sweep")
+    except ConfigError as exc:
+        raise ConfigError(exc if str(path) in str(exc) else f"{path}: {exc}") from None
     points = sweep_points(grid)
     methods = []
     for point in points:

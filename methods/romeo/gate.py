@@ -29,11 +29,12 @@ def grid_image(grey: np.ndarray, grid_shape: tuple[int, int]) -> np.ndarray:
 
 
 GATE_RESOLUTIONS = ("grid", "full")
+BRIGHTNESS_MODELS = ("none", "affine")
 
 
 def photometric_error(window: WindowView, position: int,
                       inv_depth: np.ndarray | torch.Tensor | None = None,
-                      resolution: str = "grid") -> float:
+                      resolution: str = "grid", brightness: str = "none") -> float:
     """eta for window keyframe ``position`` over its outgoing edges (NaN if none overlap).
 
     ``grid`` (the default, as the paper's p_i and d_i live on the 1/8 grid): the images are
@@ -41,15 +42,20 @@ def photometric_error(window: WindowView, position: int,
     moves pixels by whole grid cells) rather than sub-pixel texture alignment. ``full``:
     the working-resolution images, with the grid's inverse depth upsampled bilinearly.
     Pixels are weighted by the flow confidence of the edge's last measurement (1 for an
-    edge not yet measured).
+    edge not yet measured). ``brightness="affine"`` first fits gain and offset per edge
+    (weighted least squares of i's intensities on the warped j's), so an exposure change
+    between the two images is not counted as misregistration.
 
     Args:
         window: the engine's read-only window (``engine.window``).
         inv_depth: (h, w) inverse depth to evaluate instead of the keyframe's current one.
         resolution: ``grid`` or ``full``.
+        brightness: ``none`` or ``affine``.
     """
     if resolution not in GATE_RESOLUTIONS:
         raise ValueError(f"gate resolution must be one of {GATE_RESOLUTIONS}, got {resolution!r}")
+    if brightness not in BRIGHTNESS_MODELS:
+        raise ValueError(f"gate brightness model must be one of {BRIGHTNESS_MODELS}, got {brightness!r}")
     pairs = [(a, b) for a, b in window.pairs() if a == position]
     if not pairs:
         return float("nan")
@@ -87,9 +93,24 @@ def photometric_error(window: WindowView, position: int,
         edge = window.edges.get((source.frame_index, window[b].frame_index))
         confidence = np.ones((h, w)) if edge is None else edge_confidence(edge.confidence, (h, w))
         weight = confidence * inside
+        if brightness == "affine":
+            warped = _affine_fit(warped, source_image, weight)
         total += float((weight * (source_image - warped) ** 2).sum())
         weight_sum += float(weight.sum())
     return total / weight_sum if weight_sum > 0 else float("nan")
+
+
+def _affine_fit(warped: np.ndarray, source: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """gain * warped + offset, fitted to ``source`` by weighted least squares."""
+    total = float(weight.sum())
+    if total <= 0:
+        return warped
+    mean_w, mean_s = float((weight * warped).sum()) / total, float((weight * source).sum()) / total
+    var = float((weight * (warped - mean_w) ** 2).sum()) / total
+    if var < 1e-12:
+        return warped - mean_w + mean_s
+    gain = float((weight * (warped - mean_w) * (source - mean_s)).sum()) / total / var
+    return gain * (warped - mean_w) + mean_s
 
 
 def edge_confidence(confidence: np.ndarray, shape: tuple[int, int]) -> np.ndarray:

@@ -5,7 +5,9 @@
 - Eq. 1: the prior term C_i * lambda * w_i * ||d_i - d*_i||^2, with d* the mono prior (or
   the MVS depth once it replaced it) and w_i the keyframe's mean flow confidence.
 - Eq. 2: the adaptive gate C_i (:mod:`methods.romeo.gate`); ``regularization`` "always" or
-  "never" are the paper's ablations.
+  "never" are the paper's ablations. "oracle" is a diagnostic, ORACLE: after the same
+  warm-up, C_i = 1 iff the prior's AbsRel against the ground-truth depth is at most
+  ``oracle_abs_rel``, the gate a perfect detector would be (it needs GT depth).
 - Eq. 3: after BA iteration 8 of a keyframe, if the last three keyframes move enough at
   the right angle (:mod:`methods.romeo.mvs_trigger`), an MVS depth from them replaces the
   keyframe's depth and d*, and its 20 % least confident pixels are dropped from later flow
@@ -24,11 +26,16 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from romeo_harness.methods.romeo.gate import GATE_RESOLUTIONS, AdaptiveGate, photometric_error
+from romeo_harness.methods.romeo.gate import (
+    BRIGHTNESS_MODELS,
+    GATE_RESOLUTIONS,
+    AdaptiveGate,
+    photometric_error,
+)
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
 from romeo_harness.methods.vo import DepthPrior, KeyframeView, WindowAccess, WindowView
 
-REGULARIZATION_MODES = ("adaptive", "always", "never")
+REGULARIZATION_MODES = ("adaptive", "always", "never", "oracle")
 GATE_REFERENCES = ("initial", "keyframe")
 
 
@@ -36,7 +43,8 @@ GATE_REFERENCES = ("initial", "keyframe")
 class GuidanceConfig:
     """The paper's hyperparameters (design.md, "RoMeO, as the paper describes it")."""
 
-    regularization: str = "adaptive"  # adaptive (Eq. 2) | always | never (ablations)
+    regularization: str = "adaptive"  # adaptive (Eq. 2) | always | never (ablations) | oracle
+    oracle_abs_rel: float = 0.15  # regularization oracle: a prior above this AbsRel is off
     lam: float = 0.05  # lambda of Eq. 1
     gate_warmup_keyframes: int = 12  # C_i = 0 while the initial graph is built
     alpha_outdoor: float = 1.75
@@ -46,6 +54,7 @@ class GuidanceConfig:
     # after the first iteration (a reference that shares the keyframe's scene content).
     gate_resolution: str = "grid"  # grid | full
     gate_reference: str = "initial"  # initial | keyframe
+    gate_brightness: str = "none"  # none | affine: gain and offset fitted per edge first
     # Also log eta' and eta for both resolutions and both references per keyframe (the
     # prior-corruption sweeps score every rule on one run); costs 3 more eta per keyframe.
     gate_diagnostics: bool = False
@@ -159,6 +168,9 @@ class RomeoDepth:
         if config.gate_resolution not in GATE_RESOLUTIONS:
             raise ValueError(f"guidance.gate_resolution must be one of {GATE_RESOLUTIONS}, "
                              f"got {config.gate_resolution!r}")
+        if config.gate_brightness not in BRIGHTNESS_MODELS:
+            raise ValueError(f"guidance.gate_brightness must be one of {BRIGHTNESS_MODELS}, "
+                             f"got {config.gate_brightness!r}")
         if config.gate_reference not in GATE_REFERENCES:
             raise ValueError(f"guidance.gate_reference must be one of {GATE_REFERENCES}, "
                              f"got {config.gate_reference!r}")
@@ -218,6 +230,9 @@ class RomeoDepth:
             return False
         if iteration == 1 and self.config.regularization == "adaptive" and self.gate.active:
             self._decide_gate(window, state)
+        if (iteration == 1 and self.config.regularization == "oracle"
+                and window.n_keyframes > self.config.gate_warmup_keyframes):
+            state.gate = bool(state.prior_abs_rel <= self.config.oracle_abs_rel)  # NaN: off
         if (iteration == self.config.mvs_after_iteration and self.config.use_mvs
                 and self.mvs is not None and len(window) >= 3
                 and window.n_keyframes > self.config.gate_warmup_keyframes):
@@ -231,15 +246,14 @@ class RomeoDepth:
         if (self.config.regularization == "adaptive" and not self.gate.active
                 and window.n_keyframes >= self.config.gate_warmup_keyframes):
             resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (self.config.gate_resolution,)
-            initial = {res: photometric_error(window, len(window) - 1, resolution=res) for res in resolutions}
+            initial = {res: self._eta(window, len(window) - 1, None, res) for res in resolutions}
             self.gate.set_initial(initial[self.config.gate_resolution])
             self.log.eta_init = self.gate.eta_init if self.gate.active else float("nan")
             if self.gate.active and self.config.gate_diagnostics:
                 self.log.eta_init_by_resolution = dict(initial)
         if state is not None and self.config.gate_diagnostics and self.gate.active:
             for res in GATE_RESOLUTIONS:  # the keyframe's eta with its final BA depth
-                state.gate_terms[f"eta_final_{res}"] = photometric_error(window, len(window) - 1,
-                                                                         resolution=res)
+                state.gate_terms[f"eta_final_{res}"] = self._eta(window, len(window) - 1, None, res)
         if state is not None:
             self.log.frames.append(newest.frame_index)
             self.log.gate.append(state.gate)
@@ -250,6 +264,9 @@ class RomeoDepth:
                 for name in _GATE_TERMS:
                     self.log.gate_terms.setdefault(name, []).append(state.gate_terms.get(name, float("nan")))
 
+    def _eta(self, window: WindowView, position: int, inv_depth, resolution: str) -> float:
+        return photometric_error(window, position, inv_depth, resolution, self.config.gate_brightness)
+
     def _decide_gate(self, window: WindowView, state: _KeyframeGuidance) -> None:
         """C_i of the newest keyframe (Eq. 2) by the configured resolution and reference;
         with ``gate_diagnostics`` every term of every rule is kept beside it."""
@@ -258,9 +275,9 @@ class RomeoDepth:
         resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (chosen,)
         terms = {}
         for res in resolutions:
-            terms[f"eta_prime_{res}"] = photometric_error(window, newest, state.mono_inv_depth, res)
+            terms[f"eta_prime_{res}"] = self._eta(window, newest, state.mono_inv_depth, res)
             if self.config.gate_diagnostics or self.config.gate_reference == "keyframe":
-                terms[f"eta_ba_{res}"] = photometric_error(window, newest, None, res)
+                terms[f"eta_ba_{res}"] = self._eta(window, newest, None, res)
         state.eta_prime = terms[f"eta_prime_{chosen}"]
         if self.config.gate_reference == "initial":
             state.gate = self.gate.decide(state.eta_prime)

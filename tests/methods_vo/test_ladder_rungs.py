@@ -24,18 +24,9 @@ from pathlib import Path
 
 import pytest
 
-from romeo_harness.bench.ladder import RUNGS, Score, bench_sequences, run_one, rung_conf
+from romeo_harness.bench.ladder import RUNGS, Score, run_one, rung_conf
 
 SEQUENCES = ["kitti/90", "eth3d/synth_lab", "tum_rgbd/rgbd_dataset_freiburg1_synth_desk"]
-
-
-@pytest.fixture(scope="module")
-def ladder_suite(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[str, Path, str]]:
-    from romeo_harness.datasets.synthetic.suite import generate_suite
-
-    root = tmp_path_factory.mktemp("ladder_suite")
-    generate_suite("ladder", root, seed=0, workers=2)
-    return {f"{d}/{s}": (d, r, s) for d, r, s in bench_sequences(root)}
 
 
 def _run(rung: str, where: tuple[str, Path, str]) -> Score:

@@ -17,8 +17,11 @@ from romeo_harness.datasets.synthetic.scene import indoor_room, street_scene
 from romeo_harness.methods.base import MethodError, MethodUnavailable
 from romeo_harness.methods.priors.mono import DPT_CONVERSION, MonoDepthConfig, make_mono_depth
 from romeo_harness.methods.priors.noise import (
+    CORRUPTION_AT_ONE,
+    CORRUPTION_KINDS,
     NOISE_PROFILES,
     NoiseConfig,
+    corrupted_noise,
     noise_profile,
     noisy_depth,
 )
@@ -174,6 +177,61 @@ def test_profiles_and_config_checks():
     assert conf.resolved_noise() == NOISE_PROFILES["good"]
     with pytest.raises(MethodError, match="scale_bias must be > 0"):
         NoiseConfig(scale_bias=0.0)
+
+
+# ----------------------------------------------------------------------------- severity
+
+
+def test_severity_zero_is_the_good_profile_for_every_kind():
+    for kind in CORRUPTION_KINDS:
+        assert corrupted_noise(kind, 0.0) == NOISE_PROFILES["good"]
+
+
+@pytest.mark.parametrize("kind", CORRUPTION_KINDS)
+def test_severity_moves_only_its_kind_and_goes_beyond_bad(kind):
+    good, bad, top = NOISE_PROFILES["good"], NOISE_PROFILES["bad"], corrupted_noise(kind, 1.0)
+    changed = {f.name for f in dataclasses.fields(NoiseConfig) if getattr(top, f.name) != getattr(good, f.name)}
+    assert set(CORRUPTION_AT_ONE[kind]) <= changed
+    assert changed <= set(CORRUPTION_AT_ONE[kind]) | {"blob_radius", "blob_factor", "warp_cells"}
+    for name, value in CORRUPTION_AT_ONE[kind].items():
+        # beyond bad: farther from good than bad is (scale: bad's 0.8 is 0.2 from 1; 2.0 is 1.0)
+        assert abs(value - getattr(good, name)) > abs(getattr(bad, name) - getattr(good, name))
+        half = getattr(corrupted_noise(kind, 0.5), name)
+        assert half == pytest.approx((getattr(good, name) + value) / 2)
+
+
+@pytest.mark.parametrize("kind", ["jitter", "blobs", "warp", "scale"])
+def test_abs_rel_grows_with_severity(room_depths, kind):
+    """The kinds that change depth values in bulk pass the bad profile's AbsRel at 1."""
+    means = [_profile_stats(room_depths, corrupted_noise(kind, s))[:, 0].mean() for s in (0.0, 0.33, 0.67, 1.0)]
+    assert np.all(np.diff(means) > 0), means
+    assert means[0] < 0.04
+    assert means[-1] > 0.2, means
+
+
+def test_edge_bleeding_grows_but_stays_local(room_depths):
+    """Edge bleeding only touches the band at discontinuities: AbsRel grows, stays small."""
+    means = [_profile_stats(room_depths, corrupted_noise("edges", s))[:, 0].mean() for s in (0.0, 0.5, 1.0)]
+    assert means[0] < means[1] < means[2] < 0.15, means
+
+
+def test_corruption_config_rules():
+    conf = MonoDepthConfig(model="oracle", corruption="blobs", severity=0.67)
+    assert conf.resolved_noise() == corrupted_noise("blobs", 0.67)
+    with pytest.raises(MethodError, match="corruption and severity go together"):
+        MonoDepthConfig(model="oracle", corruption="blobs")
+    with pytest.raises(MethodError, match="corruption and severity go together"):
+        MonoDepthConfig(model="oracle", severity=0.5)
+    with pytest.raises(MethodError, match="cannot be combined with noise_profile"):
+        MonoDepthConfig(model="oracle", corruption="blobs", severity=0.5, noise_profile="bad")
+    with pytest.raises(MethodError, match="cannot be combined"):
+        MonoDepthConfig(model="oracle", corruption="blobs", severity=0.5, noise=NoiseConfig(scale_bias=2.0))
+    with pytest.raises(MethodError, match="known: jitter, blobs, edges, warp, scale"):
+        MonoDepthConfig(model="oracle", corruption="fog", severity=0.5)
+    with pytest.raises(MethodError, match=r"in \[0, 1\], got 1.5"):
+        MonoDepthConfig(model="oracle", corruption="warp", severity=1.5)
+    with pytest.raises(ConfigError, match="mono.*corruption and severity"):
+        build_config(MonoDepthConfig, {"model": "oracle", "corruption": "warp"}, where="mono")
 
 
 def test_config_builds_from_yaml_data():

@@ -12,7 +12,12 @@ import torch
 
 from romeo_harness.core.camera import Camera
 from romeo_harness.methods.romeo.gate import AdaptiveGate, photometric_error
-from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth, pool_inverse_depth
+from romeo_harness.methods.romeo.guidance import (
+    GuidanceConfig,
+    RomeoDepth,
+    pool_inverse_depth,
+    prior_abs_rel,
+)
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
 from romeo_harness.methods.vo import EngineConfig, KeyframeView, VOEngine, WindowView
 from romeo_harness.methods.vo.flow import DisFlow
@@ -66,6 +71,33 @@ def test_gate_turns_regularisation_off_for_a_1_5x_scale_error_and_on_for_a_good_
     prior_depth = DEPTH_M * scale * np.exp(rng.normal(0, 0.01, window.grid_shape))
     eta_prime = photometric_error(window, 2, torch.as_tensor(1.0 / prior_depth))
     assert gate.decide(eta_prime) is expected
+
+
+def test_photometric_error_at_full_resolution_sees_a_wrong_patch_the_grid_blurs():
+    """A wrong depth in a quarter of the keyframe: both resolutions see it, and the full
+    resolution's relative increase is at least the grid's (texture is finer than a cell)."""
+    window = _plane_window(noise=0.0)
+    wrong = window[2].inv_depth.copy()
+    h, w = wrong.shape
+    wrong[: h // 2, : w // 2] /= 2.0  # twice as far in the top-left quarter
+    ratios = {res: photometric_error(window, 2, wrong, res) / photometric_error(window, 2, None, res)
+              for res in ("grid", "full")}
+    assert ratios["grid"] > 1.5 and ratios["full"] >= ratios["grid"], ratios
+    with pytest.raises(ValueError, match="grid', 'full'"):
+        photometric_error(window, 2, None, "half")
+
+
+def test_prior_abs_rel_counts_only_pixels_with_ground_truth():
+    gt = np.array([[2.0, 0.0], [4.0, np.nan]])
+    assert prior_abs_rel(np.array([[3.0, 9.0], [4.0, 9.0]]), gt) == pytest.approx(0.25)
+    assert np.isnan(prior_abs_rel(np.ones((2, 2)), None))
+    assert np.isnan(prior_abs_rel(np.ones((2, 2)), np.zeros((2, 2))))
+
+
+@pytest.mark.parametrize("key,value", [("gate_resolution", "half"), ("gate_reference", "median")])
+def test_guidance_refuses_unknown_gate_settings(key, value):
+    with pytest.raises(ValueError, match=key):
+        RomeoDepth(object(), GuidanceConfig(**{key: value}), "outdoor", 8)
 
 
 def test_gate_stays_off_before_the_initial_graph():
