@@ -65,6 +65,13 @@ class GuidanceConfig:
     mvs_drop_fraction: float = 0.2  # lowest MVS confidence dropped from flow and BA
     mvs_depth_margin: float = 2.0  # hypotheses span the keyframe's inverse depths x/÷ this
 
+    def __post_init__(self) -> None:
+        choices = {"regularization": REGULARIZATION_MODES, "gate_resolution": GATE_RESOLUTIONS,
+                   "gate_brightness": BRIGHTNESS_MODELS, "gate_reference": GATE_REFERENCES}
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"guidance.{name} must be one of {allowed}, got {getattr(self, name)!r}")
+
 
 class MonoDepth(Protocol):
     name: str
@@ -162,18 +169,6 @@ class RomeoDepth:
 
     def __init__(self, mono: MonoDepth, config: GuidanceConfig, environment: str,
                  grid_factor: int, mvs: MultiViewStereo | None = None) -> None:
-        if config.regularization not in REGULARIZATION_MODES:
-            raise ValueError(f"guidance.regularization must be one of {REGULARIZATION_MODES}, "
-                             f"got {config.regularization!r}")
-        if config.gate_resolution not in GATE_RESOLUTIONS:
-            raise ValueError(f"guidance.gate_resolution must be one of {GATE_RESOLUTIONS}, "
-                             f"got {config.gate_resolution!r}")
-        if config.gate_brightness not in BRIGHTNESS_MODELS:
-            raise ValueError(f"guidance.gate_brightness must be one of {BRIGHTNESS_MODELS}, "
-                             f"got {config.gate_brightness!r}")
-        if config.gate_reference not in GATE_REFERENCES:
-            raise ValueError(f"guidance.gate_reference must be one of {GATE_REFERENCES}, "
-                             f"got {config.gate_reference!r}")
         self.mono, self.mvs, self.config = mono, mvs, config
         self.grid_factor = grid_factor
         alpha = config.alpha_outdoor if environment == "outdoor" else config.alpha_indoor

@@ -96,8 +96,12 @@ def test_prior_abs_rel_counts_only_pixels_with_ground_truth():
 
 @pytest.mark.parametrize("key,value", [("gate_resolution", "half"), ("gate_reference", "median")])
 def test_guidance_refuses_unknown_gate_settings(key, value):
+    from romeo_harness.core.config import ConfigError, build_config
+
     with pytest.raises(ValueError, match=key):
-        RomeoDepth(object(), GuidanceConfig(**{key: value}), "outdoor", 8)
+        GuidanceConfig(**{key: value})
+    with pytest.raises(ConfigError, match=f"guidance.*{key}"):
+        build_config(GuidanceConfig, {key: value}, where="guidance")
 
 
 def test_gate_stays_off_before_the_initial_graph():
