@@ -284,23 +284,36 @@ def _ratio(x: float) -> str:
     return "--" if x is None or not np.isfinite(x) else f"{x:.2f}"
 
 
-def plot_kind(means: pd.DataFrame, kind: str) -> Figure:
-    """RTE and ATE (means over the sequences) against severity, one line per variant."""
-    figure = Figure(figsize=(9.0, 3.6), layout="constrained")
+def plot_kind(runs: pd.DataFrame, kind: str) -> Figure:
+    """RTE (top) and ATE (bottom) against severity, a column per sequence (their scales
+    differ by 100x), one line per variant; a failed run leaves a gap."""
+    sub = runs[runs["kind"] == kind]
+    sequences = sorted({(d, s) for d, s in zip(sub["dataset"], sub["sequence"])})
+    figure = Figure(figsize=(3.6 * max(1, len(sequences)), 6.4), layout="constrained")
     FigureCanvasAgg(figure)
-    sub = means[means["kind"] == kind]
-    for ax, metric, title in zip(figure.subplots(1, 2), ("rte_m", "ate_m"),
-                                 ("RTE (m, Sim(3)-aligned)", "ATE (m, SE(3)-aligned)")):
-        for variant, rows in sub.groupby("variant", sort=False):
-            rows = rows.sort_values("severity")
-            style = "--" if variant == "romeo_no_depth_prior" else "-"
-            ax.plot(rows["severity"], rows[metric], style, marker="o", label=label(variant))
-        ax.set_xlabel(f"severity ({kind})")
-        ax.set_title(title)
-        ax.set_yscale("log")
-        ax.grid(True, alpha=0.3)
-    figure.axes[0].legend(fontsize=8)
-    figure.suptitle(f"Prior corruption: {kind} (mean over the sequences)")
+    axes = figure.subplots(2, max(1, len(sequences)), squeeze=False)
+    variants = sorted(set(runs["variant"]))
+    colours = {v: f"C{i % 10}" for i, v in enumerate(variants)}  # one colour per variant everywhere
+    for column, (dataset, sequence) in enumerate(sequences):
+        runs_here = sub[(sub["dataset"] == dataset) & (sub["sequence"] == sequence)]
+        for row, (metric, name) in enumerate((("rte_m", "RTE (m, Sim(3))"), ("ate_m", "ATE (m, SE(3))"))):
+            ax = axes[row][column]
+            for variant, rows in runs_here.groupby("variant", sort=True):
+                rows = rows.sort_values("severity")
+                style = "--" if rows["baseline"].all() else "-"
+                ax.plot(rows["severity"], rows[metric], style, marker="o", markersize=3, color=colours[variant],
+                        label=label(variant))
+            ax.set_yscale("log")
+            ax.grid(True, alpha=0.3)
+            if row == 0:
+                ax.set_title(f"{dataset}/{sequence[:24]}", fontsize=8)
+            else:
+                ax.set_xlabel(f"severity ({kind})")
+            if column == 0:
+                ax.set_ylabel(name)
+    handles = {h.get_label(): h for ax in axes.flat for h in ax.get_lines()}
+    figure.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=3, fontsize=7)
+    figure.suptitle(f"Prior corruption: {kind}")
     return figure
 
 
@@ -469,9 +482,8 @@ def write_report(results: SweepResults, grid: SweepGrid, store_root: Path, out_d
     atomic_write_text(written[3], render_sequences(results.runs, grid))
     atomic_write_text(written[1], results.runs.to_csv(index=False, float_format="%.6g"))
     atomic_write_text(written[2], results.keyframes.to_csv(index=False, float_format="%.6g"))
-    means = mean_errors(results.runs)
     for kind in grid.kinds:
         path = out_dir / "figures" / f"sweep_{kind}.png"
-        plot_kind(means, kind).savefig(path, dpi=110)
+        plot_kind(results.runs, kind).savefig(path, dpi=110)
         written.append(path)
     return written
