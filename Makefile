@@ -177,7 +177,7 @@ bench-stability: $(STAMP)
 # RoMeO's claim on corrupted priors: five corruption kinds x four severities x RoMeO-VO,
 # always-regularise and no-regularisation (no depth prior once) on three bench sequences,
 # resumable in outputs/sweep_priors; then the photometric signal with ground-truth poses:
-# reports/sweep_priors/ (about 35 min on 2 cores).
+# reports/sweep_priors/ (about 45 min on 2 cores).
 sweep-priors: $(STAMP)
 	$(PY) -m harness synth --variant bench --out outputs/synthetic_bench --workers 2
 	OMP_NUM_THREADS=1 $(PY) -m harness sweep-priors configs/experiments/sweep_priors.yaml --jobs 2 \

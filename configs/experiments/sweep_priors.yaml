@@ -4,11 +4,12 @@
 # methods/priors/noise.py, CORRUPTION_AT_ONE): per-frame scale jitter, wrong-depth blobs,
 # edge bleeding, low-frequency warp, global scale bias. Each point runs RoMeO-VO (the
 # adaptive gate, Eq. 2), always-regularise, no-regularisation and RoMeO-VO with an ORACLE
-# gate; no depth prior (DROID-VO) runs once. The first 120 frames of three bench sequences (49 points x 3 runs take about
-# an hour on 2 cores; 120 frames leave the gate 30-50 decided keyframes per run past its
-# 12 warm-up keyframes): two outdoor (KITTI 90: a car at 10 fps; 4Seasons
-# 2030-01-01: a car at 30 fps, grey, strong exposure sway) and one indoor (TUM office,
-# hand-held). RoMeO-VO logs every term of the gate (gate_diagnostics), so the report can
+# gate (with and without the warm-up); no depth prior (DROID-VO) runs once.
+# Three bench sequences: two outdoor, cut to their first 120 frames (KITTI 90: a car at
+# 10 fps, the gate decides 44-47 keyframes per run past its 12 warm-up keyframes;
+# 4Seasons 2030-01-01: a car at 30 fps, grey, strong exposure sway, 16-19 keyframes) and
+# one indoor (TUM desk, hand-held, all 200 frames). 81 points x 3 runs take about 45 min
+# on 2 cores. RoMeO-VO logs every term of the gate (gate_diagnostics), so the report can
 # score the paper's rule and the alternatives on the same keyframes.
 experiment:
   name: sweep_priors
@@ -17,7 +18,9 @@ experiment:
   datasets:
     - {name: kitti, sequences: ["90"], options: {max_frames: 120}}
     - {name: four_seasons, sequences: [recording_2030-01-01_12-00-00], options: {max_frames: 120}}
-    - {name: tum_rgbd, sequences: [rgbd_dataset_freiburg1_synth_office], options: {max_frames: 120}}
+    # all 200 frames: the hand-held desk makes about 36 keyframes, 25 past the warm-up (the
+    # office makes 11 in its first 120 frames, so the gate never decided there)
+    - {name: tum_rgbd, sequences: [rgbd_dataset_freiburg1_synth_desk]}
   trials: 1
   timeout_s: 1800
   alignment: [se3, sim3]

@@ -19,7 +19,7 @@ C_i = 0 over clean ones. Only keyframes the gate decided count (not its warm-up)
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -62,13 +62,16 @@ class SweepResults:
     n_points: int
 
 
-def collect(store_root: Path | str, grid: SweepGrid, points: Sequence[SweepPoint]) -> SweepResults:
-    """Every finished record of the sweep, severity 0 and the baselines repeated for every
-    kind (they are one run each)."""
+def collect(store_root: Path | str, grid: SweepGrid, points: Sequence[SweepPoint],
+            sequences: Collection[tuple[str, str]] | None = None) -> SweepResults:
+    """Every finished record of the sweep (of ``sequences``, (dataset, sequence) pairs, if
+    given: a store may hold sequences the sweep no longer names), severity 0 and the
+    baselines repeated for every kind (they are one run each)."""
     rows, keyframes = [], []
     for record in ResultsStore(store_root).records():
         point = point_of(points, record.key.tag)
-        if point is None:
+        if point is None or (sequences is not None
+                             and (record.key.dataset, record.key.sequence) not in sequences):
             continue
         ok = record.status.state == "ok"
         base = {"tag": point.tag, "variant": point.variant, "dataset": record.key.dataset,
