@@ -100,8 +100,9 @@ def _gate_log(n: int, corrupted: np.ndarray, gate: np.ndarray, warmup: int = 2) 
             "guidance_mvs": np.zeros(n, bool), **terms}
 
 
-def _write(store: ResultsStore, tag: str, rte: float | None, diagnostics: dict | None = None) -> None:
-    key = RunKey(tag, "kitti", "00", 0)
+def _write(store: ResultsStore, tag: str, rte: float | None, diagnostics: dict | None = None,
+           sequence: str = "00") -> None:
+    key = RunKey(tag, "kitti", sequence, 0)
     ok = rte is not None
     record = RunRecord(store.record_dir(key), key, f"hash_{tag}", RunStatus("ok" if ok else "lost", None if ok else 5),
                        config={"conf": {}}, metrics={"status": "ok" if ok else "lost", "rte_rmse_m": rte,
@@ -138,6 +139,16 @@ def test_collect_repeats_the_shared_runs_for_every_kind(swept):
     assert np.isnan(runs[runs["tag"] == "gate.jitter-1"]["rte_m"]).all()
     # the keyframes of the adaptive variant: 10 per run, blobs and jitter at severity 0 each
     assert len(results.keyframes) == 10 * (2 + 2 + 1)
+
+
+def test_collect_reads_only_the_sequences_it_is_given(swept, tmp_path):
+    """A store can hold sequences the sweep no longer names: they stay out when asked."""
+    conf, grid, points = load_sweep(tmp_path / "sweep.yaml")
+    _write(ResultsStore(conf.out), "always.good", 9.0, sequence="07")
+    everything = prior_sweep.collect(conf.out, grid, points)
+    named = prior_sweep.collect(conf.out, grid, points, {("kitti", "00")})
+    assert set(everything.runs["sequence"]) == {"00", "07"}
+    assert set(named.runs["sequence"]) == {"00"}
 
 
 def test_confusion_counts_decided_keyframes_only(swept):
