@@ -334,6 +334,7 @@ def render(results: SweepResults, grid: SweepGrid, store_root: Path, always: str
     rules = gate_rules(keyframes)
     adaptive = grid.adaptive_variant
     prov = collect_provenance()
+    checks = check_goals(runs, conf, adaptive, always, never, no_prior, oracle_gates)
     sequences = sorted({f"{d}/{s}" for d, s in zip(runs["dataset"], runs["sequence"])})
     n_runs = len(runs.drop_duplicates(["tag", "dataset", "sequence"]))
     n_ok = len(runs[runs["status"] == "ok"].drop_duplicates(["tag", "dataset", "sequence"]))
@@ -353,9 +354,10 @@ def render(results: SweepResults, grid: SweepGrid, store_root: Path, always: str
         "",
         "## Goals (kinds the gate can detect: " + ", ".join(DETECTABLE_KINDS) + ")",
         "",
+        _verdict(checks, adaptive),
+        "",
         *_table(["goal", "kind", "met", "detail"],
-                [(c.goal, c.kind, "yes" if c.passed else "**no**", c.detail)
-                 for c in check_goals(runs, conf, adaptive, always, never, no_prior, oracle_gates)]),
+                [(c.goal, c.kind, "yes" if c.passed else "**no**", c.detail) for c in checks]),
         "",
         "## Ordering of the variants by RTE (mean rank over sequences and severities, best first; "
         "mean RTE in m)",
@@ -445,6 +447,18 @@ def _alpha_rows(keyframes: pd.DataFrame) -> list[tuple[str, str, str, str]]:
             alpha, recall, false_alarm = best_alpha(keyframes, f"eta_prime_{res}", column.format(res))
             rows.append((f"{res}: eta' / {name}", _ratio(alpha), _ratio(recall), _ratio(false_alarm)))
     return rows
+
+
+def _verdict(checks: Sequence[GoalCheck], adaptive: str) -> str:
+    """One plain sentence on whether the gate does what the paper says."""
+    own = [c for c in checks if not any(c.goal.startswith(label(v)) for v in LABELS if v != adaptive)]
+    met = sum(c.passed for c in own)
+    if met == len(own):
+        return f"**Verdict: {label(adaptive)} meets all {len(own)} goals on these sequences.**"
+    return (f"**Verdict: the gate does not do what the paper says here: {label(adaptive)} meets {met} of "
+            f"{len(own)} goals.** The rows after the gate's own show what an ORACLE gate (a perfect detector) "
+            "would meet; gate_signal.md measures how well the photometric error can tell a corrupted prior "
+            "at all, with ground-truth poses.")
 
 
 def _rule_row(name: str, decisions: pd.Series, keyframes: pd.DataFrame) -> list[str]:

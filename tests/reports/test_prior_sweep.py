@@ -203,6 +203,9 @@ def test_report_and_figures_are_written(swept, tmp_path):
     text = (out / "sweep_priors.md").read_text()
     assert "## blobs" in text and "![jitter](figures/sweep_jitter.png)" in text
     assert "| 0.5 | 4 | 0 | 0 | 4 | 1.00 | 0.00 |" in text
+    # the gate's 8 goals: two RTE goals each for blobs and jitter, a recall goal per detectable
+    # kind (edges has no keyframe), the false-alarm goal; blobs' two and the last are met
+    assert "**Verdict: the gate does not do what the paper says here: gate meets 3 of 8 goals.**" in text
     assert (out / "figures" / "sweep_blobs.png").stat().st_size > 1000
     runs = pd.read_csv(out / "sweep_priors_runs.csv")
     assert len(runs) == len(results.runs)
