@@ -3,7 +3,7 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
 
-.PHONY: setup test lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
+.PHONY: setup test test-busy lint test-slow table-vo table-vo-bench table-slam table-ablation table-ablation-biased table-efficiency table-depth table-paper \
 	figures report-index synth contact-sheet regress regress-update bench-metrics bench-vo bench-ladder bench-real bench-stability sweep-priors clean-venv
 
 setup: $(STAMP)
@@ -33,6 +33,11 @@ lint: $(STAMP)
 	cp -r datasets $(LINT_TREE)/romeo_harness/datasets
 	cp -r methods $(LINT_TREE)/romeo_harness/methods
 	cd $(LINT_TREE) && PYTHONPATH=. $(CURDIR)/.venv/bin/lint-imports $(CURDIR)/pyproject.toml
+
+# The suite beside one CPU-burning process per core: no test may depend on how busy the
+# machine is (about twice make test's time on 2 cores).
+test-busy: $(STAMP)
+	$(PY) tests/run_busy.py -- $(PY) -m pytest
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -m slow
