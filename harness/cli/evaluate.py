@@ -10,6 +10,7 @@ import argparse
 import json
 
 from romeo_harness.core.association import DEFAULT_MAX_DT_S
+from romeo_harness.core.errors import AlignmentError, AssociationError, MetricError
 from romeo_harness.core.evaluate import EvalSettings, evaluate
 from romeo_harness.core.formats import FORMATS, read_trajectory
 
@@ -67,12 +68,31 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         rpe_delta_unit=args.rpe_unit,
         rpe_all_pairs=args.rpe_all_pairs,
     )
-    record = evaluate(ref=ref, est=est, settings=settings)
+    try:
+        record = evaluate(ref=ref, est=est, settings=settings)
+    except (AssociationError, AlignmentError, MetricError) as exc:
+        # The core does not know the files; say which pair failed, and a likely cause.
+        raise type(exc)(f"{args.est} against {args.ref}: {exc}{_unit_hint(ref, est)}") from None
     if args.json:
         print(json.dumps({"ref": args.ref, "est": args.est, **record}))
     else:
         print(format_summary(record))
     return 0
+
+
+def _unit_hint(ref, est) -> str:
+    """A hint when one file's stamps are about 1e9 (or 1e6, 1e3) times the other's: a
+    nanosecond (micro-, milli-) file scored against a seconds one."""
+    a, b = abs(float(ref.timestamps_s[-1])), abs(float(est.timestamps_s[-1]))
+    if min(a, b) <= 0:
+        return ""
+    ratio = max(a, b) / min(a, b)
+    for factor, unit in ((1e9, "nanoseconds"), (1e6, "microseconds"), (1e3, "milliseconds")):
+        if factor / 3 < ratio < factor * 3:
+            which = "reference" if a > b else "estimate"
+            return (f"; the {which}'s stamps are about {factor:g} times the other's: {unit} read as "
+                    "seconds? (convert the file, or read it with its format's time unit)")
+    return ""
 
 
 def format_summary(record: dict) -> str:

@@ -73,6 +73,34 @@ def test_no_overlap_in_time_is_one_line_exit_2(capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
     assert "no estimate pose within 0.01 s of a reference pose" in err
+    assert "no_overlap_est.txt against " in err and "no_overlap_ref.txt" in err  # names both files
+
+
+def _tum(path, stamps) -> str:
+    path.write_text("".join(f"{t:.9f} {0.1 * k} {0.05 * k * k} {0.01 * k} 0 0 0 1\n"
+                            for k, t in enumerate(stamps)))
+    return str(path)
+
+
+def test_a_file_in_another_time_unit_says_so(tmp_path, capsys):
+    """Unix-time nanoseconds in a TUM file are caught by the parser; stamps from the start
+    of the recording in milliseconds parse, then overlap nothing, and the message names
+    the likely cause."""
+    seconds = [1.0 + 0.1 * k for k in range(20)]
+    ref = _tum(tmp_path / "ref.txt", seconds)
+    est = _tum(tmp_path / "est_ms.txt", [t * 1e3 for t in seconds])
+    assert main(["evaluate", "--ref", ref, "--est", est]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "est_ms.txt against " in err
+    assert "the estimate's stamps are about 1000 times the other's: milliseconds read as seconds?" in err
+
+
+def test_too_few_poses_to_align_names_the_files(tmp_path, capsys):
+    ref = _tum(tmp_path / "ref.txt", [0.0, 0.1, 0.2, 0.3])
+    est = _tum(tmp_path / "two.txt", [0.0, 0.1])
+    assert main(["evaluate", "--ref", ref, "--est", est]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "two.txt against " in err and "need at least 3 poses" in err
 
 
 def test_degenerate_alignment_is_one_line_exit_2(tmp_path, capsys):
