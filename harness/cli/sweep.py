@@ -27,8 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _sweep(args: argparse.Namespace) -> int:
     from romeo_harness.report.prior_sweep import collect, write_report
     from romeo_harness.run.experiment import run_experiment
-    from romeo_harness.run.job import dataset_key
-    from romeo_harness.run.sweep import load_sweep
+    from romeo_harness.run.sweep import load_sweep, named_sequences
 
     conf, grid, points = load_sweep(args.config)
     if not args.report_only:
@@ -36,10 +35,7 @@ def _sweep(args: argparse.Namespace) -> int:
                                  progress=not args.no_progress)
         failed = [r for r in results if r.outcome == "error"]
         print(f"{conf.name}: {len(results)} jobs, {len(failed)} errors")
-    every_named = conf.datasets and all(ds.sequences for ds in conf.datasets)
-    named = ({(dataset_key(ds.name), str(name)) for ds in conf.datasets for name in ds.sequences}
-             if every_named else None)  # None: every sequence the store holds
-    results = collect(conf.out, grid, points, named)
+    results = collect(conf.out, grid, points, named_sequences(conf))
     for path in write_report(results, grid, conf.out, args.out):
         print(path)
     return 0

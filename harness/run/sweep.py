@@ -23,7 +23,7 @@ from typing import Any
 from romeo_harness.core.config import ConfigError, build_config
 from romeo_harness.run.config_files import deep_merge, load_yaml
 from romeo_harness.run.experiment import ExperimentConfig
-from romeo_harness.run.job import check_alignment
+from romeo_harness.run.job import check_alignment, dataset_key
 
 GOOD_TAG = "good"
 
@@ -122,6 +122,14 @@ def load_sweep(path: Path | str) -> tuple[ExperimentConfig, SweepGrid, list[Swee
     conf = build_config(ExperimentConfig, {**experiment, "methods": methods}, where=f"{path}: experiment")
     check_alignment(conf.alignment)
     return replace(conf, methods=tuple(methods)), grid, points
+
+
+def named_sequences(conf: ExperimentConfig) -> set[tuple[str, str]] | None:
+    """(dataset key, sequence) of every sequence the experiment names; None when a dataset
+    names none (then every sequence under its root runs, and the store is the list)."""
+    if not conf.datasets or not all(ds.sequences for ds in conf.datasets):
+        return None
+    return {(dataset_key(ds.name), str(name)) for ds in conf.datasets for name in ds.sequences}
 
 
 def point_of(points: Sequence[SweepPoint], tag: str) -> SweepPoint | None:

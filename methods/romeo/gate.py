@@ -139,8 +139,10 @@ class AdaptiveGate:
             return  # no overlap yet: keep waiting, regularisation stays off
         self.eta_init = float(eta_init)
 
-    def decide(self, eta_prime: float) -> bool:
-        """C_i for a new keyframe whose prior gives photometric error ``eta_prime``."""
-        if self.eta_init is None or not np.isfinite(eta_prime):
+    def decide(self, eta_prime: float, reference: float | None = None) -> bool:
+        """C_i for a new keyframe whose prior gives photometric error ``eta_prime``,
+        against ``reference`` (default: eta_init); False while either is unknown."""
+        reference = self.eta_init if reference is None else reference
+        if reference is None or not np.isfinite(reference) or not np.isfinite(eta_prime):
             return False
-        return eta_prime < self.alpha * self.eta_init
+        return eta_prime < self.alpha * reference

@@ -240,8 +240,7 @@ class RomeoDepth:
         state = self.keyframes.get(newest.frame_index)
         if (self.config.regularization == "adaptive" and not self.gate.active
                 and window.n_keyframes >= self.config.gate_warmup_keyframes):
-            resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (self.config.gate_resolution,)
-            initial = {res: self._eta(window, len(window) - 1, None, res) for res in resolutions}
+            initial = {res: self._eta(window, len(window) - 1, None, res) for res in self._resolutions}
             self.gate.set_initial(initial[self.config.gate_resolution])
             self.log.eta_init = self.gate.eta_init if self.gate.active else float("nan")
             if self.gate.active and self.config.gate_diagnostics:
@@ -259,6 +258,11 @@ class RomeoDepth:
                 for name in _GATE_TERMS:
                     self.log.gate_terms.setdefault(name, []).append(state.gate_terms.get(name, float("nan")))
 
+    @property
+    def _resolutions(self) -> tuple[str, ...]:
+        """Where eta is measured: the configured resolution, or both for the diagnostics."""
+        return GATE_RESOLUTIONS if self.config.gate_diagnostics else (self.config.gate_resolution,)
+
     def _eta(self, window: WindowView, position: int, inv_depth, resolution: str) -> float:
         return photometric_error(window, position, inv_depth, resolution, self.config.gate_brightness)
 
@@ -267,19 +271,14 @@ class RomeoDepth:
         with ``gate_diagnostics`` every term of every rule is kept beside it."""
         newest = len(window) - 1
         chosen = self.config.gate_resolution
-        resolutions = GATE_RESOLUTIONS if self.config.gate_diagnostics else (chosen,)
         terms = {}
-        for res in resolutions:
+        for res in self._resolutions:
             terms[f"eta_prime_{res}"] = self._eta(window, newest, state.mono_inv_depth, res)
             if self.config.gate_diagnostics or self.config.gate_reference == "keyframe":
                 terms[f"eta_ba_{res}"] = self._eta(window, newest, None, res)
         state.eta_prime = terms[f"eta_prime_{chosen}"]
-        if self.config.gate_reference == "initial":
-            state.gate = self.gate.decide(state.eta_prime)
-        else:
-            reference = terms[f"eta_ba_{chosen}"]
-            state.gate = bool(np.isfinite(state.eta_prime) and np.isfinite(reference)
-                              and state.eta_prime < self.gate.alpha * reference)
+        own = self.config.gate_reference == "keyframe"
+        state.gate = self.gate.decide(state.eta_prime, terms[f"eta_ba_{chosen}"] if own else None)
         if self.config.gate_diagnostics:
             state.gate_terms = terms
 

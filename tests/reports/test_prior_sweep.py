@@ -16,7 +16,7 @@ from romeo_harness.report import prior_sweep
 from romeo_harness.run.experiment import plan
 from romeo_harness.run.record import RunRecord, write_record
 from romeo_harness.run.store import ResultsStore, RunKey
-from romeo_harness.run.sweep import load_sweep
+from romeo_harness.run.sweep import load_sweep, named_sequences
 
 SWEEP = {
     "experiment": {"name": "s", "out": "OUT", "datasets": [{"name": "kitti", "root": "ROOT", "sequences": ["00"]}]},
@@ -51,8 +51,8 @@ def test_the_sweep_expands_into_one_entry_per_point(tmp_path):
         "mono": {"model": "oracle", "corruption": "blobs", "severity": 0.5}}
     assert entries["always.good"]["conf"]["mono"] == {"model": "oracle", "noise_profile": "good"}
     assert entries["none"] == {"tag": "none", "method": "droid_vo", "conf": {}}
-    (tmp_path / "kitti").mkdir(exist_ok=True)
     assert grid.corrupted_abs_rel == 0.15
+    assert named_sequences(conf) == {("kitti", "00")}
 
 
 @pytest.mark.parametrize("change,message", [
