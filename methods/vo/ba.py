@@ -32,6 +32,17 @@ class BAConfig:
     depth_damping: float = 1e-4  # added to C, keeps textureless pixels well posed
     lm_initial: float = 1e-4  # LM: first damping of every iteration, relative to the diagonal
     lm_retries: int = 4  # refused steps retried with 10x damping (0: plain damped Gauss-Newton)
+    # Residuals of the cut edges (``bundle_adjust``'s ``cut_edges``; every edge of a
+    # pose-only fit) beyond this many times the larger of the kernel width and their median
+    # residual are ignored, each iteration (0: never). A Cauchy outlier still pulls (its
+    # influence fades only as 1/r), and matches at random pixels pull together, towards
+    # the image centre; a frame's pose has a nearly flat direction (rotation traded for
+    # sideways translation), so one match in ten at a random pixel, exact otherwise, moved
+    # frames of the synthetic TUM office 5-9 mm. The price: with exact matches the window's
+    # cut also freezes pixels whose depth had not converged when their keyframe stopped
+    # being the newest (exact-ORACLE euroc/V9_02: 0.018 % RTE, 0.000 % without the cut;
+    # 0.008 % at 5, where DIS on kitti/91 gave 0.66 % against 0.42 % at 3).
+    residual_cutoff: float = 3.0
     min_inv_depth: float = 1e-3  # clamp after the update (1 km at unit scale)
     max_inv_depth: float = 1e3
 
@@ -55,16 +66,37 @@ class BAResult:
     residual_px: float  # weighted RMS flow residual before the last update
     n_valid: int  # residual entries with weight > 0 in the last iteration
     cost_decrease: float = 0.0  # the robust cost's relative decrease over the call (0: no step taken)
+    # (N, H, W) the depth block's diagonal of the last iteration (data, prior and damping):
+    # how well each inverse depth is determined, in the flow's (grid px)^-2 units; None
+    # for pose-only calls
+    inv_depth_information: torch.Tensor | None = None
 
 
-def _robust_weight(residual: torch.Tensor, delta: float, kernel: str) -> torch.Tensor:
-    """IRLS weight per residual vector (E, P, 1). Huber bounds an outlier's pull but keeps
-    it (ten per cent of matches 15 px off still bias the fit); Cauchy lets it fade as
-    1/r^2, which is what uncertified matches need."""
+def _robust_weight(residual: torch.Tensor, delta: float, kernel: str, cutoff: torch.Tensor | float = float("inf")) -> torch.Tensor:
+    """IRLS weight per residual vector (E, P, 1), 0 beyond ``cutoff`` (E, 1, 1). Huber bounds an
+    outlier's pull but keeps it (ten per cent of matches 15 px off still bias the fit);
+    Cauchy lets it fade as 1/r^2, which is what uncertified matches need."""
     norm = torch.linalg.norm(residual, dim=-1, keepdim=True)
     if kernel == "cauchy":
-        return 1.0 / (1.0 + (norm / delta) ** 2)
-    return torch.where(norm <= delta, torch.ones_like(norm), delta / norm.clamp_min(1e-12))
+        weight = 1.0 / (1.0 + (norm / delta) ** 2)
+    else:
+        weight = torch.where(norm <= delta, torch.ones_like(norm), delta / norm.clamp_min(1e-12))
+    return weight * (norm <= cutoff)
+
+
+def _cutoff(residual: torch.Tensor, weight: torch.Tensor, cut_edges: torch.Tensor, config: BAConfig) -> torch.Tensor:
+    """(E, 1, 1): :attr:`BAConfig.residual_cutoff` times the larger of the kernel width and
+    the median residual of the cut edges' entries that count (inf on the other edges): far
+    from the answer the median is large and nothing is cut; near it, the cut leaves the
+    matches that agree."""
+    cutoff = torch.full((residual.shape[0], 1, 1), float("inf"), dtype=residual.dtype)
+    if config.residual_cutoff <= 0 or not bool(cut_edges.any()):
+        return cutoff
+    norm = torch.linalg.norm(residual[cut_edges], dim=-1)[weight[cut_edges][..., 0] > 0]
+    if norm.numel() == 0:
+        return cutoff
+    cutoff[cut_edges] = config.residual_cutoff * max(config.kernel_px, float(norm.median()))
+    return cutoff
 
 
 def bundle_adjust(
@@ -80,6 +112,7 @@ def bundle_adjust(
     config: BAConfig = BAConfig(),
     depth_prior: DepthPrior | None = None,
     update_depth: bool = True,
+    cut_edges: torch.Tensor | None = None,
 ) -> BAResult:
     """Gauss-Newton on ``sum_e w ||target_e - proj_e(G, rho)||^2`` (+ depth prior).
 
@@ -90,6 +123,9 @@ def bundle_adjust(
             their confidence in [0, 1].
         fixed: (N,) bool, poses held constant (the gauge).
         update_depth: False = pose-only BA (non-keyframes, depths held fixed).
+        cut_edges: (E,) bool, edges whose far residuals are ignored
+            (:attr:`BAConfig.residual_cutoff`); None: every edge of a pose-only fit, none
+            otherwise (a pixel whose depth starts far off must still be able to move).
     """
     poses, rho = cam_from_world.clone(), inv_depth.clone()
     n, h, w = rho.shape
@@ -97,16 +133,22 @@ def bundle_adjust(
     free = torch.nonzero(~fixed).flatten()
     residual_px, n_valid = float("nan"), 0
     first_cost = last_cost = None
+    information = None
+    cut = torch.full((ii.shape[0],), not update_depth) if cut_edges is None else cut_edges
     for _ in range(iterations):
         rep = reproject(poses, rho, intrinsics, ii, jj, jacobians=True)
         r = target - rep.coords  # (E, P, 2)
-        wgt = weight * rep.valid[..., None] * _robust_weight(r, config.kernel_px, config.kernel)
+        cutoff = _cutoff(r, weight * rep.valid[..., None], cut, config)
+        wgt = weight * rep.valid[..., None] * _robust_weight(r, config.kernel_px, config.kernel, cutoff)
         n_valid = int((wgt > 0).sum())
         residual_px = float(torch.sqrt((wgt * r * r).sum() / wgt.sum().clamp_min(1e-12)))
         if free.numel() == 0 and not update_depth:
             break
         system = _normal_equations(n, p, ii, jj, rep, r, wgt, rho, depth_prior, update_depth)
-        cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.kernel_px, config.kernel)
+        if update_depth:
+            information = (system.C + config.depth_damping).reshape(n, h, w)
+        cost = _robust_cost(r, weight * rep.valid[..., None], rho, depth_prior, config.kernel_px, config.kernel,
+                            cutoff)
         first_cost = cost if first_cost is None else first_cost
         # Levenberg-Marquardt: a step that raises the robust cost is refused and retried
         # with ten times the damping, so an iteration never makes the state worse (plain
@@ -118,7 +160,7 @@ def bundle_adjust(
                 break
             new_rep = reproject(new_poses, new_rho, intrinsics, ii, jj)
             new_cost = _robust_cost(target - new_rep.coords, weight * new_rep.valid[..., None], new_rho,
-                                    depth_prior, config.kernel_px, config.kernel)
+                                    depth_prior, config.kernel_px, config.kernel, cutoff)
             if new_cost <= cost:
                 break
             damping *= 10.0
@@ -129,7 +171,7 @@ def bundle_adjust(
     decrease = 0.0
     if first_cost is not None and last_cost is not None and first_cost > 0:
         decrease = (first_cost - last_cost) / first_cost
-    return BAResult(poses, rho, residual_px, n_valid, decrease)
+    return BAResult(poses, rho, residual_px, n_valid, decrease, information)
 
 
 @dataclass(frozen=True)
@@ -222,9 +264,13 @@ def _orthonormalised(poses: torch.Tensor) -> torch.Tensor:
     return out
 
 
-def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str) -> float:
-    """sum of conf * kernel(|r|) (both ~ |r|^2 below the width) plus the depth prior term."""
+def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str,
+                 cutoff: torch.Tensor | float = float("inf")) -> float:
+    """sum of conf * kernel(|r|) (both ~ |r|^2 below the width; constant beyond ``cutoff``,
+    (E, 1, 1)) plus the depth prior term."""
     norm = torch.linalg.norm(r, dim=-1)
+    if isinstance(cutoff, torch.Tensor):
+        norm = torch.minimum(norm, cutoff[..., 0])
     if kernel == "cauchy":
         rho_r = delta * delta * torch.log1p((norm / delta) ** 2)
     else:

@@ -3,8 +3,10 @@
 Per frame: the new frame starts at the pose a constant-velocity model predicts, the flow
 model measures the edge from the newest keyframe, and a motion filter decides whether it
 becomes a keyframe (enough parallax, or enough flow, induced by its fitted pose). Non-keyframes get a
-pose-only BA against the keyframe and are stored relative to it, so they follow later
-refinements of that keyframe. A new keyframe joins a sliding window with edges to its
+pose-only BA against the keyframe, each match weighted by how well the keyframe knows its
+depth, and once the next keyframe exists, another against both (``fill_max_frames``);
+they are stored relative to their keyframe, so they follow its later refinements. A new
+keyframe joins a sliding window with edges to its
 temporal neighbours, and ``flow_rounds`` rounds of [induced flow -> flow model ->
 ``ba_iterations`` Gauss-Newton iterations on poses and inverse depths] follow.
 
@@ -52,13 +54,25 @@ class EngineConfig:
 
     grid_factor: int = 8  # inverse depth lives at 1/8 of the working resolution
     window: int = 12  # keyframes kept in the optimisation window
-    edge_radius: int = 2  # edges between keyframes at most this far apart in the window
+    # Edges between keyframes at most this far apart in the window. DROID-SLAM's front end
+    # adds proximity edges beyond its temporal neighbours; here 3 against 2 gave each
+    # depth more views and the synthetic TUM desk (1 px ORACLE noise, one match in ten
+    # at a random pixel) 0.35 % RTE against 0.57 %, its scale drift 2.2 % against 7.4 %.
+    edge_radius: int = 3
     warmup_keyframes: int = 6  # the initial graph is optimised once this many exist
     warmup_iterations: int = 8  # BA iterations on the initial graph (4 flow rounds of 2)
     optimise_during_warmup: bool = True  # BA from the 2nd keyframe on instead of at warm-up
     flow_rounds: int = 6  # per new keyframe: flow steps ...
     ba_iterations: int = 2  # ... each followed by this many Gauss-Newton iterations
     pose_only_iterations: int = 4  # non-keyframes
+    # A non-keyframe's correspondences are weighted by how well the keyframe knows their
+    # depth (the BA's information on it against the flow the pose moves it by)
+    weigh_by_depth_information: bool = True
+    cut_window_residuals: bool = True  # the window BA also cuts far residuals (BAConfig.residual_cutoff)
+    # A non-keyframe is fitted again, once the keyframe after it exists, against both
+    # keyframes around it (DROID-SLAM's trajectory filler does it at the end of a run);
+    # at most this many recent non-keyframe images are held for it (0: off).
+    fill_max_frames: int = 64
     # Motion filter, mean flows at working resolution the fitted pose induces: a keyframe
     # once its translation alone moves the pixels this far (parallax) ...
     keyframe_min_parallax_px: float = 8.0
@@ -101,6 +115,8 @@ class _Keyframe:
     cam_from_world: torch.Tensor  # (4, 4)
     inv_depth: torch.Tensor  # (h, w)
     keep: torch.Tensor | None = None  # (h, w) bool: pixels used by flow and BA (None: all)
+    # (h, w) the last window BA's information on each inverse depth (None: not known)
+    information: torch.Tensor | None = None
 
 
 @dataclass
@@ -135,9 +151,11 @@ class VOEngine:
         self.keyframe_poses: dict[int, np.ndarray] = {}  # frame index -> cam_from_world
         self._archive: list[_Keyframe] = []  # keyframes that left the window (keep_keyframes)
         self.frame_refs: list[tuple[int, np.ndarray]] = []  # per frame: (keyframe, cam_from_kf)
-        # Non-keyframes seen before the initial graph exists were tracked against constant
-        # depth; their images are kept (bounded by the warm-up) to re-track them after it.
-        self._warmup_frames: list[tuple[int, int, np.ndarray]] = []  # (position, frame, grey)
+        # Non-keyframes whose images are kept to fit them again against the keyframes around
+        # them (:meth:`_refit_held_frames`): during the warm-up every one (they were tracked
+        # against constant depth), after it those since the newest keyframe, at most
+        # ``fill_max_frames`` of them.
+        self._held_frames: list[tuple[int, int, np.ndarray]] = []  # (position, frame, grey)
         self.lost_at: int | None = None
         self.lost_reason = ""
         self.residual_flow_px: list[list[float]] = []  # per keyframe, per flow round
@@ -182,6 +200,7 @@ class VOEngine:
             raise ValueError(f"keyframe {frame_index}: keep must be a {self.grid_shape} mask, "
                              f"got shape {np.shape(keep)}")
         kf.inv_depth = torch.as_tensor(1.0 / depth, dtype=torch.float64)
+        kf.information = None  # the BA's information was on the depth this replaces
         if keep is not None:
             kf.keep = torch.tensor(np.asarray(keep, dtype=bool))  # a copy: the engine owns it
 
@@ -242,8 +261,7 @@ class VOEngine:
                 initial = self._two_view(kf, frame_index, grey, pose)
                 is_keyframe = initial is not None  # not enough baseline yet: a later frame
         if not is_keyframe:
-            if self._n_keyframes < self.config.warmup_keyframes:
-                self._warmup_frames.append((len(self.frame_refs), frame_index, grey))
+            self._hold(frame_index, grey)
             self._store_relative(frame_index, kf, pose)
             return
         if initial is not None:
@@ -253,26 +271,52 @@ class VOEngine:
         self._optimise_new_keyframe()
 
     def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray,
-                       start: torch.Tensor | None = None) -> tuple[torch.Tensor, tuple[float, float, float]]:
-        """Pose-only BA of a new frame against keyframe ``kf``; returns the pose, the mean
-        flow and parallax it induces (:meth:`_induced_mean_flow`) and the edge's fraction of
-        confident correspondences."""
+                       start: torch.Tensor | None = None,
+                       after: _Keyframe | None = None) -> tuple[torch.Tensor, tuple[float, float, float]]:
+        """Pose-only BA of a new frame against keyframe ``kf`` (and the keyframe ``after``
+        it, where that exists); returns the pose, the mean flow and parallax it induces on
+        ``kf`` (:meth:`_induced_mean_flow`) and the fraction of confident correspondences
+        on the edge from ``kf``."""
         if start is None:
             start = self._predicted_pose()
-        poses = torch.stack([kf.cam_from_world, start])
-        rho = torch.stack([kf.inv_depth, kf.inv_depth])
-        ii, jj = torch.tensor([0]), torch.tensor([1])
-        edge = self.measure_edge(grey_i=kf.grey, grey_j=grey, poses=poses, rho=rho, ii=ii, jj=jj,
-                             edge_frames=(kf.frame_index, frame_index))
-        coverage = self._check_confident(edge.weight, "frame-to-keyframe edge")
-        weight = edge.weight * self._trackable_pixels(kf)
-        result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, edge.target[None], weight[None],
-                               torch.tensor([True, False]), self.config.pose_only_iterations,
-                               self.config.ba, update_depth=False)
-        pose = result.cam_from_world[1]
+        keyframes = [kf] if after is None else [kf, after]
+        n = len(keyframes)
+        poses = torch.stack([k.cam_from_world for k in keyframes] + [start])
+        rho = torch.stack([k.inv_depth for k in keyframes] + [kf.inv_depth])  # the frame's: unused
+        targets, weights = [], []
+        for e, k in enumerate(keyframes):
+            edge = self.measure_edge(grey_i=k.grey, grey_j=grey, poses=poses, rho=rho, ii=torch.tensor([e]),
+                                     jj=torch.tensor([n]), edge_frames=(k.frame_index, frame_index))
+            if e == 0:
+                coverage = self._check_confident(edge.weight, "frame-to-keyframe edge")
+                usable = edge.weight[:, 0] * self._trackable_pixels(k)[:, 0]  # the motion filter's
+            targets.append(edge.target)
+            weights.append(edge.weight * self._trackable_pixels(k) * self._depth_certainty(k, poses, rho, e, n))
+        fixed = torch.tensor([True] * n + [False])
+        result = bundle_adjust(poses, rho, self.intrinsics, torch.arange(n), torch.full((n,), n),
+                               torch.stack(targets), torch.stack(weights), fixed,
+                               self.config.pose_only_iterations, self.config.ba, update_depth=False)
+        pose = result.cam_from_world[n]
         self._check_finite(pose, result.residual_px)
         self._last_pose = pose
-        return pose, (*self._induced_mean_flow(kf, pose, weight[:, 0]), coverage)
+        return pose, (*self._induced_mean_flow(kf, pose, usable), coverage)
+
+    def _depth_certainty(self, kf: _Keyframe, poses: torch.Tensor, rho: torch.Tensor, e: int, n: int) -> torch.Tensor:
+        """(P, 1) in (0, 1]: 1 / (1 + |d proj / d rho|^2 / information) on the edge from keyframe
+        ``kf`` (``e`` in ``poses``) to the frame (``n``), at the pose it starts from.
+
+        The frame's residual on a pixel has the flow's own noise plus the keyframe's depth
+        error carried by the parallax: a depth the BA knows to variance 1/information (in
+        flow units) moves the pixel by |d proj / d rho|^2 / information more, so this is
+        the ratio of the flow's variance to the sum. A fixed depth error is shared by every
+        frame tracked against the keyframe: unweighted, it bent the frames between the
+        first two keyframes of the synthetic TUM office (1 px noise) up to 29 mm away from
+        keyframes 1.7 mm off; with the true depths there they were 1-5 mm off."""
+        if not self.config.weigh_by_depth_information or kf.information is None:
+            return torch.ones(self.grid_shape[0] * self.grid_shape[1], 1, dtype=torch.float64)
+        rep = reproject(poses, rho, self.intrinsics, torch.tensor([e]), torch.tensor([n]), jacobians=True)
+        moved = (rep.jac_rho[0] ** 2).sum(-1)
+        return (1.0 / (1.0 + moved / kf.information.reshape(-1).clamp_min(1e-12)))[:, None]
 
     def _trackable_pixels(self, kf: _Keyframe) -> torch.Tensor:
         """(P, 1) float: 1 where ``kf``'s depth may place a new frame. Once the keyframe has
@@ -407,12 +451,13 @@ class VOEngine:
         self.residual_flow_px.append(history)
         newest = self._window[-1]
         self._last_pose = newest.cam_from_world
-        if n_kf in (2, warm):
-            # After the first BA the frames tracked against constant depth are re-tracked,
+        if n_kf in (2, warm) or (n_kf > warm and self.config.fill_max_frames):
+            # After the first BA the frames tracked against constant depth are fitted again,
             # so the next frame's constant-velocity start is not a velocity between a frame
             # at the old scale and a keyframe at the new one (which lost track on KITTI);
-            # after the initial graph once more, against its depths.
-            self._retrack_warmup_frames(forget=n_kf == warm)
+            # after the initial graph once more, against its depths; later, each new
+            # keyframe's predecessors against it and the keyframe before them.
+            self._refit_held_frames(forget=n_kf >= warm)
         self.depth.after_keyframe(self)
 
     def _two_view(self, first: _Keyframe, frame_index: int, grey: np.ndarray,
@@ -446,8 +491,9 @@ class VOEngine:
         if first.keep is not None:
             weight = weight * first.keep.reshape(-1).numpy()
         grid = pixel_grid(*self.grid_shape).reshape(-1, 2).numpy()
+        previous = (pose @ se3_inverse(first.cam_from_world)).numpy()  # a candidate model
         init = initialise_two_view(grid, edge.target.numpy(), weight, self._grid_intrinsics,
-                                   first.inv_depth.reshape(-1).numpy(), self.config.two_view)
+                                   first.inv_depth.reshape(-1).numpy(), self.config.two_view, previous)
         if init is None:
             logger.debug("two-view initialisation degenerate at frame %d; waiting", frame_index)
             return None
@@ -458,24 +504,45 @@ class VOEngine:
         second_pose = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
         return second_pose, torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
 
-    def _retrack_warmup_frames(self, forget: bool) -> None:
-        """Pose-only BA again for warm-up non-keyframes, against their optimised keyframe;
-        ``forget``: the last time (their images are dropped)."""
+    def _hold(self, frame_index: int, grey: np.ndarray) -> None:
+        """Keep a non-keyframe's image to fit it again later (:attr:`_held_frames`)."""
+        warming_up = self._n_keyframes < self.config.warmup_keyframes
+        if not (warming_up or self.config.fill_max_frames):
+            return
+        self._held_frames.append((len(self.frame_refs), frame_index, grey))
+        if not warming_up and len(self._held_frames) > self.config.fill_max_frames:
+            # The oldest goes: it is the nearest to its own keyframe, where that one edge
+            # constrains it best.
+            self._held_frames.pop(0)
+
+    def _refit_held_frames(self, forget: bool) -> None:
+        """Pose-only BA again for the held non-keyframes, against their keyframe and, with
+        ``fill_max_frames``, the keyframe after them, as both stand now; ``forget``: drop
+        their images afterwards.
+
+        One edge leaves a frame's pose weakly fixed: under 1 px of flow noise, rotation
+        and sideways translation trade (the bas-relief ambiguity), and on the synthetic
+        TUM office the frames between keyframes were 11 mm off where the keyframes were
+        1.8 mm; the edge from the next keyframe, on the other side of the frame, constrains
+        that same trade the other way."""
         by_index = {kf.frame_index: kf for kf in self._window}
+        order = [kf.frame_index for kf in self._window]
         previous: tuple[int, torch.Tensor] | None = None  # (keyframe, pose) of the last frame
-        for position, frame_index, grey in self._warmup_frames:
+        for position, frame_index, grey in self._held_frames:
             kf_index, _ = self.frame_refs[position]
             kf = by_index.get(kf_index)
             if kf is None:
                 continue
+            k = order.index(kf_index)
+            after = self._window[k + 1] if self.config.fill_max_frames and k + 1 < len(order) else None
             # Start as live tracking does, from the previous frame (or the keyframe): the
             # stored relative pose has the scale from before the warm-up BA, which moves it.
             start = previous[1] if previous is not None and previous[0] == kf_index else kf.cam_from_world
-            pose, _ = self._track_against(kf, frame_index, grey, start=start.clone())
+            pose, _ = self._track_against(kf, frame_index, grey, start=start.clone(), after=after)
             previous = (kf_index, pose)
             self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
         if forget:
-            self._warmup_frames = []
+            self._held_frames = []
         self._last_pose = self._window[-1].cam_from_world
 
     def _flow_and_ba(self, refresh_all: bool, measure: bool = True) -> tuple[float, float, float, bool]:
@@ -519,6 +586,9 @@ class VOEngine:
         # fixed pose leaves scale free in every later window, and it drifts).
         fixed = torch.zeros(len(self._window), dtype=torch.bool)
         fixed[: 1 if self._n_keyframes <= self.config.warmup_keyframes else 2] = True
+        # Far residuals are cut on every edge but those leaving the newest keyframe, whose
+        # depths start where propagation put them and must be free to move.
+        cut_edges = (ii != newest) if self.config.cut_window_residuals else torch.zeros(len(pairs), dtype=torch.bool)
         depth_changed = False
         first_cost_share = 1.0  # the product of (1 - decrease) over the round's iterations
         for _ in range(self.config.ba_iterations):
@@ -528,12 +598,13 @@ class VOEngine:
             confidence = self._keyframe_confidence(ii, weight)
             prior = self.depth.prior([kf.frame_index for kf in self._window], confidence)
             result = bundle_adjust(poses, rho, self.intrinsics, ii, jj, target, weight, fixed,
-                                   1, self.config.ba, depth_prior=prior)
+                                   1, self.config.ba, depth_prior=prior, cut_edges=cut_edges)
             self._check_finite(result.cam_from_world, result.residual_px)
             first_cost_share *= 1.0 - result.cost_decrease
             for k, kf in enumerate(self._window):
                 kf.cam_from_world = result.cam_from_world[k]
                 kf.inv_depth = result.inv_depth[k]
+                kf.information = result.inv_depth_information[k]
             self.iterations_on_newest += 1
             depth_changed |= bool(self.depth.after_iteration(self, self.iterations_on_newest))
         return residual_flow, max(changes) * self.config.grid_factor, 1.0 - first_cost_share, depth_changed
@@ -597,12 +668,14 @@ class VOEngine:
             raise TrackingLost(f"bundle adjustment diverged (residual {residual_px:.2f} px on the grid)")
 
     def finish(self) -> None:
-        """End of the stream. A sequence that ends before the initial graph is complete
-        leaves frames tracked against depths (and a scale) that the later keyframes of
-        the warm-up moved: they are tracked again against their keyframes as they stand
-        (80 frames of the synthetic TUM desk at 120x160 drifted 13 mm with exact flow)."""
-        if self._warmup_frames and self._n_keyframes >= 2 and self.lost_at is None:
-            self._retrack_warmup_frames(forget=True)
+        """End of the stream. The held frames are fitted again against their keyframes as
+        they stand: a sequence that ends before the initial graph is complete leaves
+        frames tracked against depths (and a scale) that the later keyframes of the
+        warm-up moved (80 frames of the synthetic TUM desk at 120x160 drifted 13 mm with
+        exact flow), and the frames after the newest keyframe were tracked against its
+        depth before its last BA."""
+        if self._held_frames and self._n_keyframes >= 2 and self.lost_at is None:
+            self._refit_held_frames(forget=True)
 
     # ------------------------------------------------------------------ output
 

@@ -19,8 +19,22 @@ ten at a random pixel it preferred a model 82 degrees off on the synthetic campu
 "inliers" against the true model's 652), and every later keyframe shrank the scale by
 4 % (RTE 23 % of the path). So the essential matrix is also fitted by least median of
 squares (LMedS, no threshold, exact on that edge), and the model with the lower median
-Sampson error is kept. MAGSAC's answer still decides the rotation-only test when LMedS
-has no better model: on pure rotation (where E is degenerate) LMedS's answer is arbitrary.
+Sampson error is kept.
+
+Neither estimator's model is the best fit to all the correspondences: each is a minimal
+sample's answer (MAGSAC++ locally optimised), and under 1 px of noise at a hand-held
+start one draw in several is a model in the wrong valley of the bas-relief ambiguity. On
+the synthetic TUM office with 0.5 px noise the third measurement of the start's edge gave
+a MAGSAC++ model 2.4 times the others' median Sampson error, 4.3 degrees of rotation and
+63 of direction off, and LMedS's better model was dropped by the parallax test, so the
+wrong one started the BA, which never left it (RTE 5.3 % of the path). So every
+candidate (MAGSAC++'s, LMedS's, and the pose the previous measurement of the edge gave) is
+polished by robust least squares on the Sampson distances of all the correspondences
+(``refine_kernel_px``, narrowed to the residuals' spread), the one with the lowest median
+Sampson distance is kept (zero for an exact model among wrong matches), and only its
+own parallax decides whether there is baseline yet: a better model that shows too little
+parallax means waiting, never falling back to a worse one. On pure rotation the polished
+rotation is the true one and leaves no parallax, whatever the translation.
 """
 
 from __future__ import annotations
@@ -29,12 +43,17 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 
 
 @dataclass(frozen=True)
 class TwoViewConfig:
     min_inliers: int = 30  # fewer inliers: no initialisation yet
-    lmeds_check: bool = True  # also fit by least median of squares; keep the lower median error
+    lmeds_check: bool = True  # also fit by least median of squares: one more candidate
+    refine_kernel_px: float = 0.25  # the width of the candidates' polish (grid px Sampson distance) ...
+    refine_loss: str = "arctan"  # ... and its kernel (scipy least_squares) ...
+    refine_rounds: int = 3  # ... narrowed this many times to the residuals' robust spread
     ransac_threshold_px: float = 0.5  # MAGSAC++'s largest noise scale (grid px)
     min_parallax_px: float = 1.0  # median rotation-compensated flow on the grid below this:
     # too little baseline to tell the translation's direction (near-pure rotation)
@@ -51,7 +70,8 @@ class TwoView:
 
 def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
                         intrinsics: tuple[float, float, float, float], init_inv_depth: np.ndarray,
-                        config: TwoViewConfig = TwoViewConfig()) -> TwoView | None:
+                        config: TwoViewConfig = TwoViewConfig(),
+                        previous: np.ndarray | None = None) -> TwoView | None:
     """Relative pose i -> j from grid correspondences, or None when degenerate.
 
     Args:
@@ -59,6 +79,8 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         weight: (P,) confidences; pixels above 0.5 take part.
         intrinsics: fx, fy, cx, cy of the grid.
         init_inv_depth: (P,) keyframe i's initial inverse depths, which set the scale.
+        previous: (4, 4) cam_j_from_cam_i found from an earlier measurement of the edge,
+            one more candidate (its scale is ignored).
     """
     fx, fy, cx, cy = intrinsics
     use = np.flatnonzero(weight > 0.5)
@@ -66,18 +88,28 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         return None
     K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=np.float64)
     a, b = uv_i[use].astype(np.float64), uv_j[use].astype(np.float64)
-    E, mask = _essential(a, b, K, cv2.USAC_MAGSAC, config.ransac_threshold_px)
-    if E is None:
-        return None
-    model = _pose_and_parallax(E, mask, a, b, K)
-    if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
-        return None  # MAGSAC's rotation decides whether there is baseline at all
+    candidates = []
+    E, _ = _essential(a, b, K, cv2.USAC_MAGSAC, config.ransac_threshold_px)
+    if E is not None:
+        candidates.append(E)
     if config.lmeds_check:
-        E_lmeds, mask_lmeds = _essential(a, b, K, cv2.LMEDS)
-        if E_lmeds is not None and _median_sampson(E_lmeds, a, b, K) < _median_sampson(E, a, b, K):
-            lmeds = _pose_and_parallax(E_lmeds, mask_lmeds, a, b, K)
-            if lmeds is not None and lmeds[3] >= config.min_parallax_px and lmeds[4] >= config.min_inliers:
-                model = lmeds  # else MAGSAC's model stands
+        E_lmeds, _ = _essential(a, b, K, cv2.LMEDS)
+        if E_lmeds is not None:
+            candidates.append(E_lmeds)
+    if previous is not None and np.linalg.norm(previous[:3, 3]) > 1e-12:
+        candidates.append(_skew(previous[:3, 3] / np.linalg.norm(previous[:3, 3])) @ previous[:3, :3])
+    best = None
+    for candidate in candidates:
+        polished = _polish(candidate, a, b, K, config)
+        if polished is not None and (best is None or polished[0] < best[0]):
+            best = polished
+    if best is None:
+        return None
+    _, E = best
+    inliers = (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8)
+    model = _pose_and_parallax(E, inliers, a, b, K)
+    if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
+        return None  # the best model shows too little baseline (near-pure rotation): wait
     R, t, inl, parallax, n_in = model
     rays_i = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1)
     rho_unit = _triangulate_inv_depth(rays_i, b, K, R, t.ravel())
@@ -90,6 +122,42 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
     inv_depth = np.full(len(uv_i), np.nan)
     inv_depth[use[ok]] = rho_unit[ok] / scale
     return TwoView(pose, inv_depth, int(n_in), parallax)
+
+
+def _polish(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray,
+            config: TwoViewConfig) -> tuple[float, np.ndarray] | None:
+    """(median Sampson distance, E) after robust least squares on the Sampson distances of
+    every correspondence, over E's rotation and translation direction (5 parameters),
+    started from ``E``'s cheirality-chosen decomposition; None where that has no inlier."""
+    start = _pose_and_parallax(E, (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8), a, b, K)
+    if start is None:
+        return None
+    R0, t0 = start[0], start[1].ravel() / np.linalg.norm(start[1])
+    # The translation moves on the unit sphere: two tangent directions at t0.
+    tangent = np.linalg.svd(t0[None, :])[2][1:]
+
+    def essential(x: np.ndarray) -> np.ndarray:
+        t = t0 + tangent.T @ x[3:]
+        return _skew(t / np.linalg.norm(t)) @ Rotation.from_rotvec(x[:3]).as_matrix() @ R0
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return _signed_sampson(essential(x), a, b, K)
+
+    # Graduated: the kernel narrows to three robust standard deviations of the residuals,
+    # so a few wrong matches that happen to lie near their epipolar lines stop pulling
+    # (at a kernel of 0.25 px they bent an exact start 1.3 degrees in direction).
+    x, width = np.zeros(5), config.refine_kernel_px
+    for _ in range(config.refine_rounds):
+        x = least_squares(residuals, x, loss=config.refine_loss, f_scale=width,
+                          x_scale=np.array([1e-2, 1e-2, 1e-2, 1e-1, 1e-1]), max_nfev=50).x
+        sigma = 1.4826 * float(np.median(np.abs(residuals(x))))
+        width = min(width, max(3.0 * sigma, 1e-9))
+    polished = essential(x)
+    return float(np.median(_sampson(polished, a, b, K))), polished
+
+
+def _skew(t: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
 
 
 def _essential(a: np.ndarray, b: np.ndarray, K: np.ndarray, method: int, threshold: float = 1.0):
@@ -120,8 +188,9 @@ def _pose_and_parallax(E, mask, a, b, K):
     return R, t, inl, parallax, int(n_in)
 
 
-def _median_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> float:
-    """Median Sampson distance (grid px^2) of the correspondences a -> b under E."""
+def _signed_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Signed Sampson distance (grid px, the first-order distance to the epipolar
+    constraint) of each correspondence a -> b under E."""
     K_inv = np.linalg.inv(K)
     F = K_inv.T @ E @ K_inv
     x1 = np.column_stack([a, np.ones(len(a))])
@@ -129,7 +198,11 @@ def _median_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) 
     Fx1, Ftx2 = x1 @ F.T, x2 @ F
     algebraic = np.einsum("ij,ij->i", x2, Fx1)
     denom = Fx1[:, 0] ** 2 + Fx1[:, 1] ** 2 + Ftx2[:, 0] ** 2 + Ftx2[:, 1] ** 2
-    return float(np.median(algebraic**2 / np.maximum(denom, 1e-300)))
+    return algebraic / np.sqrt(np.maximum(denom, 1e-300))
+
+
+def _sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> np.ndarray:
+    return np.abs(_signed_sampson(E, a, b, K))
 
 
 def _triangulate_inv_depth(rays_i: np.ndarray, uv_j: np.ndarray, K: np.ndarray, R: np.ndarray,

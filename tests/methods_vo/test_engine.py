@@ -156,3 +156,40 @@ def test_a_frame_whose_edge_lost_coverage_becomes_a_keyframe():
         runs[below] = engine
     assert tuple(runs[0.0].window.frame_indices) == (0,)
     assert runs[0.5].lost_at is None and len(runs[0.5].window.frame_indices) >= 3
+
+
+class _RecordingFlow(DisFlow):
+    """DIS, recording which edges (frame i, frame j) it was asked to measure."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.edges: list[tuple[int, int]] = []
+
+    def predict_grid(self, image_i, image_j, induced_px, edge, factor):
+        self.edges.append(tuple(edge))
+        return super().predict_grid(image_i, image_j, induced_px, edge, factor)
+
+
+@pytest.mark.parametrize("fill", [64, 0])
+def test_frames_between_keyframes_are_fitted_again_against_the_keyframe_after_them(fill):
+    """With ``fill_max_frames`` a non-keyframe is measured, once the next keyframe exists,
+    from that keyframe too (DROID-SLAM's trajectory filler does so at the end of a run);
+    with 0 only from the keyframe before it. Every frame keeps one valid pose."""
+    cam = Camera.from_params(64, 48, 50.0, 50.0, 31.5, 23.5)
+    config = EngineConfig(window=4, warmup_keyframes=2, keyframe_min_flow_px=8.0, flow_rounds=1,
+                          two_view_init=False, fill_max_frames=fill)
+    flow = _RecordingFlow()
+    engine = VOEngine(cam, flow, config)
+    frames = _sliding_frames(16)
+    for k, image in enumerate(frames):
+        engine.track(k, image)
+    keyframes = sorted(engine.keyframe_poses) + list(engine.window.frame_indices)
+    between = [(b, f) for a, b in zip(keyframes, keyframes[1:]) for f in range(a + 1, b)]
+    assert between, keyframes  # the motion filter left frames between keyframes
+    measured_from_after = [edge for edge in between if edge in flow.edges]
+    if fill:
+        assert measured_from_after == between
+    else:
+        assert measured_from_after == []
+    poses, valid = engine.trajectory()
+    assert valid.all() and np.isfinite(poses).all()

@@ -67,7 +67,10 @@ def test_the_good_prior_is_clean_on_every_keyframe(run):
 def test_an_oracle_gate_regularises_exactly_the_clean_keyframes_after_the_warmup(run):
     _, log = run("blobs", "oracle")
     gate, abs_rel = log["guidance_gate"], log["guidance_prior_abs_rel"]
-    after = np.arange(len(gate)) >= WARMUP
+    # The log starts at the second keyframe (the first has no BA of its own), and the
+    # ORACLE gate decides once more than WARMUP keyframes exist.
+    after = np.arange(len(gate)) + 2 > WARMUP
+    assert after.any()
     assert not gate[~after].any()
     assert (gate[after] == (abs_rel[after] <= CORRUPTED)).all()
 

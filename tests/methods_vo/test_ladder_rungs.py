@@ -8,14 +8,16 @@ suite.yaml, variant `ladder`): KITTI-like driving (96x320, 60 frames), the ETH3D
 being where the engine was weakest. About three minutes on two cores. Rung 1 (BA alone)
 is test_ba_convergence.py.
 
-Rung 3 is not met indoors on these short renders (under 1 m of path, so the start weighs
-heavily): RTE 0.93 % on the lab and 0.70 % on the desk when this gate was set. Rung 4 on
-the 60-frame kitti/90 is not met: 0.388 % RTE against constant_velocity's 0.316 % once the
-two-view start also tried least median of squares, and 10.4 % (scale drift 86 %) since
-DIS's smoothing weight went from 20 to 1 (3: 14.1 %), which fixed the drift of the
-200-frame bench kitti/91. The weak smoothing is fragile on this short render. Those cases
-are strict expected failures, so the gate reports the gap and turns red the day they pass
-(then drop the mark).
+Rung 3 is met on all three since the two-view start keeps the best polished model, frames
+are fitted against the keyframes on both sides with their depths' information, and far
+residuals are cut (0.214 % on the road, 0.169 % on the lab, 0.326 % on the desk when this
+was written; before, 0.93 % and 0.70 % indoors). Rung 4 on the 60-frame kitti/90 is not
+met: 0.388 % RTE against constant_velocity's 0.316 % once the two-view start also tried
+least median of squares, 10.4 % (scale drift 86 %) since DIS's smoothing weight went from
+20 to 1 (3: 14.1 %), which fixed the drift of the 200-frame bench kitti/91, and now a lost
+track at 21.8 m of its 59.8 m. The weak smoothing is fragile on this short render. That
+case is a strict expected failure, so the gate reports the gap and turns red the day it
+passes (then drop the mark).
 """
 
 from __future__ import annotations
@@ -48,10 +50,7 @@ def test_rung2_exact_oracle_flow_gives_exact_trajectory(ladder_suite, sequence):
     assert score.rte_pct < rte_goal and score.scale_drift_pct < drift_goal, score
 
 
-NOT_MET = pytest.mark.xfail(strict=True, reason="rung 3 not met indoors yet (see module docstring)")
-
-
-@pytest.mark.parametrize("sequence", [SEQUENCES[0], *(pytest.param(s, marks=NOT_MET) for s in SEQUENCES[1:])])
+@pytest.mark.parametrize("sequence", SEQUENCES)
 def test_rung3_noisy_oracle_flow_is_carried_by_the_robust_weighting(ladder_suite, sequence):
     """1 px of noise and one match in ten replaced by a random pixel: RTE under 0.5 %."""
     score = _run("oracle-noisy", ladder_suite[sequence])
@@ -59,8 +58,8 @@ def test_rung3_noisy_oracle_flow_is_carried_by_the_robust_weighting(ladder_suite
     assert score.rte_pct < RUNGS["oracle-noisy"][2], score
 
 
-BEHIND_BLIND = pytest.mark.xfail(strict=True, reason="rung 4 on the 60-frame kitti/90: 10.4 % RTE with "
-                                 "DIS's weak smoothing, constant_velocity 0.316 % (see module docstring)")
+BEHIND_BLIND = pytest.mark.xfail(strict=True, reason="rung 4 on the 60-frame kitti/90: DIS's weak smoothing "
+                                 "loses track at 21.8 m of 59.8 (see module docstring)")
 
 
 @pytest.mark.parametrize("sequence", [pytest.param(SEQUENCES[0], marks=BEHIND_BLIND), *SEQUENCES[1:]])

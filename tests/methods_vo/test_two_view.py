@@ -4,11 +4,12 @@ exact correspondence within a loose inlier threshold."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.methods.vo.two_view import TwoViewConfig, initialise_two_view
+from romeo_harness.methods.vo.two_view import TwoViewConfig, _polish, _skew, initialise_two_view
 
 # The grid of a 240x320 TUM-like camera at 1/8 resolution.
 GRID_H, GRID_W = 30, 40
@@ -33,7 +34,12 @@ def _problem(rotation_deg: float, translation_m: float, seed: int):
 
 
 def _errors_deg(init, R, t) -> tuple[float, float]:
-    got_R, got_t = init.cam_j_from_cam_i[:3, :3], init.cam_j_from_cam_i[:3, 3]
+    return _pose_errors_deg(init.cam_j_from_cam_i, R, t)
+
+
+def _pose_errors_deg(pose, R, t) -> tuple[float, float]:
+    """(rotation error, translation direction error) of ``pose`` (4x4 cam_j_from_cam_i)."""
+    got_R, got_t = pose[:3, :3], pose[:3, 3]
     rot = np.degrees(np.linalg.norm(Rotation.from_matrix(got_R @ R.T).as_rotvec()))
     cos = got_t @ t / (np.linalg.norm(got_t) * np.linalg.norm(t))
     return rot, float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
@@ -98,3 +104,43 @@ def test_exact_matches_with_gross_outliers_give_the_exact_start():
     OpenCV 5.1); the least-median-of-squares fit is exact and wins on its lower median error."""
     rot_err, dir_err = _worst_errors_with_outliers(3.0, 0.1, 0.0, 200)
     assert rot_err < 1e-2 and dir_err < 0.1, (rot_err, dir_err)
+
+
+def _pose(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = R, t
+    return pose
+
+
+def test_a_wrong_candidate_from_an_earlier_measurement_loses_to_the_fit():
+    """The engine offers the pose an earlier measurement of the edge gave as a candidate.
+    A wrong one (the valley of the bas-relief ambiguity: 4 degrees of rotation, the
+    direction 60 degrees off, as a MAGSAC++ draw once gave on the synthetic TUM office)
+    must lose on its median Sampson error, even after its own polish."""
+    for seed in range(4):
+        uv_i, uv_j, _, R, t = _problem(6.0, 0.1, seed)
+        rng = np.random.default_rng(400 + seed)
+        uv_j = uv_j + rng.normal(scale=0.0625, size=uv_j.shape)  # 0.5 px at full resolution
+        tilt = Rotation.from_rotvec(np.radians(60.0) * np.cross(t, [0.0, 0.0, 1.0]) /
+                                    np.linalg.norm(np.cross(t, [0.0, 0.0, 1.0]))).as_matrix()
+        wrong = _pose(Rotation.from_rotvec(np.radians([4.0, 0.0, 0.0])).as_matrix() @ R, tilt @ t)
+        init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
+                                   TwoViewConfig(min_parallax_px=0.3), previous=wrong)
+        rot_err, dir_err = _errors_deg(init, R, t)
+        assert rot_err < 0.2 and dir_err < 2.0, (seed, rot_err, dir_err)
+
+
+def test_the_polish_moves_a_minimal_sample_model_to_the_fit_of_all_matches():
+    """0.5 px of noise at full resolution (0.0625 grid px): the earlier measurement's model,
+    1 degree of rotation and 10 of direction off, is polished to the fit of every match
+    (what the BA then starts from)."""
+    fx, fy, cx, cy = INTRINSICS
+    K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1.0]])
+    uv_i, uv_j, _, R, t = _problem(6.0, 0.1, seed=5)
+    uv_j = uv_j + np.random.default_rng(5).normal(scale=0.0625, size=uv_j.shape)
+    off_R = Rotation.from_rotvec(np.radians([0.0, 1.0, 0.0])).as_matrix() @ R
+    off_t = Rotation.from_rotvec(np.radians([10.0, 0.0, 0.0])).as_matrix() @ t
+    _, E = _polish(_skew(off_t / np.linalg.norm(off_t)) @ off_R, uv_i, uv_j, K, TwoViewConfig())
+    _, R_got, t_got, _ = cv2.recoverPose(E, uv_i, uv_j, K, distanceThresh=1e9)[:4]
+    rot_err, dir_err = _pose_errors_deg(_pose(R_got, t_got.ravel()), R, t)
+    assert rot_err < 0.1 and dir_err < 1.0, (rot_err, dir_err)
