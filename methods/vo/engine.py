@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -125,6 +126,15 @@ class _Edge:
     weight: torch.Tensor  # (P, 2)
 
 
+class _HeldFrame(NamedTuple):
+    """A non-keyframe kept to be fitted again (:meth:`VOEngine._refit_held_frames`)."""
+
+    position: int  # in frame_refs
+    frame_index: int
+    grey: np.ndarray
+    edge: _Edge | None  # its edge from its keyframe, to reuse (None: measure again)
+
+
 class TrackingLost(Exception):
     """Raised inside the engine when BA diverges or correspondences run out."""
 
@@ -155,7 +165,7 @@ class VOEngine:
         # them (:meth:`_refit_held_frames`): during the warm-up every one (they were tracked
         # against constant depth), after it those since the newest keyframe, at most
         # ``fill_max_frames`` of them.
-        self._held_frames: list[tuple[int, int, np.ndarray]] = []  # (position, frame, grey)
+        self._held_frames: list[_HeldFrame] = []
         self.lost_at: int | None = None
         self.lost_reason = ""
         self.residual_flow_px: list[list[float]] = []  # per keyframe, per flow round
@@ -246,7 +256,7 @@ class VOEngine:
             self._add_keyframe(frame_index, grey, torch.eye(4, dtype=torch.float64))
             return
         kf = self._window[-1]
-        pose, (mean_flow, parallax, coverage) = self._track_against(kf, frame_index, grey)
+        pose, (mean_flow, parallax, coverage), edge = self._track_against(kf, frame_index, grey)
         scale = self.threshold_scale
         is_keyframe = (parallax >= self.config.keyframe_min_parallax_px * scale
                        or mean_flow >= self.config.keyframe_min_flow_px * scale
@@ -261,7 +271,7 @@ class VOEngine:
                 initial = self._two_view(kf, frame_index, grey, pose)
                 is_keyframe = initial is not None  # not enough baseline yet: a later frame
         if not is_keyframe:
-            self._hold(frame_index, grey)
+            self._hold(frame_index, grey, edge)
             self._store_relative(frame_index, kf, pose)
             return
         if initial is not None:
@@ -271,12 +281,13 @@ class VOEngine:
         self._optimise_new_keyframe()
 
     def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray,
-                       start: torch.Tensor | None = None,
-                       after: _Keyframe | None = None) -> tuple[torch.Tensor, tuple[float, float, float]]:
+                       start: torch.Tensor | None = None, after: _Keyframe | None = None,
+                       measured: _Edge | None = None) -> tuple[torch.Tensor, tuple[float, float, float], _Edge]:
         """Pose-only BA of a new frame against keyframe ``kf`` (and the keyframe ``after``
         it, where that exists); returns the pose, the mean flow and parallax it induces on
-        ``kf`` (:meth:`_induced_mean_flow`) and the fraction of confident correspondences
-        on the edge from ``kf``."""
+        ``kf`` (:meth:`_induced_mean_flow`), the fraction of confident correspondences on
+        the edge from ``kf``, and that edge (``measured``: that edge as already measured,
+        not measured again)."""
         if start is None:
             start = self._predicted_pose()
         keyframes = [kf] if after is None else [kf, after]
@@ -285,9 +296,13 @@ class VOEngine:
         rho = torch.stack([k.inv_depth for k in keyframes] + [kf.inv_depth])  # the frame's: unused
         targets, weights = [], []
         for e, k in enumerate(keyframes):
-            edge = self.measure_edge(grey_i=k.grey, grey_j=grey, poses=poses, rho=rho, ii=torch.tensor([e]),
-                                     jj=torch.tensor([n]), edge_frames=(k.frame_index, frame_index))
+            if e == 0 and measured is not None:
+                edge = measured
+            else:
+                edge = self.measure_edge(grey_i=k.grey, grey_j=grey, poses=poses, rho=rho, ii=torch.tensor([e]),
+                                         jj=torch.tensor([n]), edge_frames=(k.frame_index, frame_index))
             if e == 0:
+                first = edge
                 coverage = self._check_confident(edge.weight, "frame-to-keyframe edge")
                 usable = edge.weight[:, 0] * self._trackable_pixels(k)[:, 0]  # the motion filter's
             targets.append(edge.target)
@@ -299,7 +314,7 @@ class VOEngine:
         pose = result.cam_from_world[n]
         self._check_finite(pose, result.residual_px)
         self._last_pose = pose
-        return pose, (*self._induced_mean_flow(kf, pose, usable), coverage)
+        return pose, (*self._induced_mean_flow(kf, pose, usable), coverage), first
 
     def _depth_certainty(self, kf: _Keyframe, poses: torch.Tensor, rho: torch.Tensor, e: int, n: int) -> torch.Tensor:
         """(P, 1) in (0, 1]: 1 / (1 + |d proj / d rho|^2 / information) on the edge from keyframe
@@ -504,12 +519,15 @@ class VOEngine:
         second_pose = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
         return second_pose, torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
 
-    def _hold(self, frame_index: int, grey: np.ndarray) -> None:
-        """Keep a non-keyframe's image to fit it again later (:attr:`_held_frames`)."""
+    def _hold(self, frame_index: int, grey: np.ndarray, edge: _Edge) -> None:
+        """Keep a non-keyframe's image to fit it again later (:attr:`_held_frames`), and,
+        after the warm-up, its edge from its keyframe, which the fit reuses (its keyframe's
+        depth has not been replaced since; during the warm-up it was tracked against
+        constant depth, and a classical flow refines what that start induced)."""
         warming_up = self._n_keyframes < self.config.warmup_keyframes
         if not (warming_up or self.config.fill_max_frames):
             return
-        self._held_frames.append((len(self.frame_refs), frame_index, grey))
+        self._held_frames.append(_HeldFrame(len(self.frame_refs), frame_index, grey, None if warming_up else edge))
         if not warming_up and len(self._held_frames) > self.config.fill_max_frames:
             # The oldest goes: it is the nearest to its own keyframe, where that one edge
             # constrains it best.
@@ -528,7 +546,7 @@ class VOEngine:
         by_index = {kf.frame_index: kf for kf in self._window}
         order = [kf.frame_index for kf in self._window]
         previous: tuple[int, torch.Tensor] | None = None  # (keyframe, pose) of the last frame
-        for position, frame_index, grey in self._held_frames:
+        for position, frame_index, grey, edge in self._held_frames:
             kf_index, _ = self.frame_refs[position]
             kf = by_index.get(kf_index)
             if kf is None:
@@ -538,7 +556,7 @@ class VOEngine:
             # Start as live tracking does, from the previous frame (or the keyframe): the
             # stored relative pose has the scale from before the warm-up BA, which moves it.
             start = previous[1] if previous is not None and previous[0] == kf_index else kf.cam_from_world
-            pose, _ = self._track_against(kf, frame_index, grey, start=start.clone(), after=after)
+            pose, _, _ = self._track_against(kf, frame_index, grey, start=start.clone(), after=after, measured=edge)
             previous = (kf_index, pose)
             self.frame_refs[position] = (kf_index, (pose @ se3_inverse(kf.cam_from_world)).numpy())
         if forget:

@@ -88,20 +88,26 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         return None
     K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=np.float64)
     a, b = uv_i[use].astype(np.float64), uv_j[use].astype(np.float64)
-    candidates = []
+    # The engine asks on every frame while it waits for baseline: MAGSAC++'s model (the
+    # cheaper estimator) decides whether to look further, and no candidate is polished
+    # while none shows baseline (the polish moves a model within its valley and would not
+    # add any); at worst the start waits a frame longer.
     E, _ = _essential(a, b, K, cv2.USAC_MAGSAC, config.ransac_threshold_px)
-    if E is not None:
-        candidates.append(E)
+    first = None if E is None else _decompose(E, a, b, K, config)
+    if first is None or first[3] < config.min_parallax_px:
+        return None
+    starts = [first]
+    others = []
     if config.lmeds_check:
-        E_lmeds, _ = _essential(a, b, K, cv2.LMEDS)
-        if E_lmeds is not None:
-            candidates.append(E_lmeds)
+        others.append(_essential(a, b, K, cv2.LMEDS)[0])
     if previous is not None and np.linalg.norm(previous[:3, 3]) > 1e-12:
-        candidates.append(_skew(previous[:3, 3] / np.linalg.norm(previous[:3, 3])) @ previous[:3, :3])
+        others.append(_skew(previous[:3, 3] / np.linalg.norm(previous[:3, 3])) @ previous[:3, :3])
+    starts += [start for start in (_decompose(E, a, b, K, config) for E in others if E is not None)
+               if start is not None]
     best = None
-    for candidate in candidates:
-        polished = _polish(candidate, a, b, K, config)
-        if polished is not None and (best is None or polished[0] < best[0]):
+    for start in starts:
+        polished = _polish(start, a, b, K, config)
+        if best is None or polished[0] < best[0]:
             best = polished
     if best is None:
         return None
@@ -124,14 +130,15 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
     return TwoView(pose, inv_depth, int(n_in), parallax)
 
 
-def _polish(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray,
-            config: TwoViewConfig) -> tuple[float, np.ndarray] | None:
+def _decompose(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray, config: TwoViewConfig):
+    """:func:`_pose_and_parallax` of ``E`` on the matches within the inlier threshold."""
+    return _pose_and_parallax(E, (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8), a, b, K)
+
+
+def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray, config: TwoViewConfig) -> tuple[float, np.ndarray]:
     """(median Sampson distance, E) after robust least squares on the Sampson distances of
-    every correspondence, over E's rotation and translation direction (5 parameters),
-    started from ``E``'s cheirality-chosen decomposition; None where that has no inlier."""
-    start = _pose_and_parallax(E, (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8), a, b, K)
-    if start is None:
-        return None
+    every correspondence, over the rotation and translation direction (5 parameters),
+    started from a model's cheirality-chosen decomposition (:func:`_decompose`)."""
     R0, t0 = start[0], start[1].ravel() / np.linalg.norm(start[1])
     # The translation moves on the unit sphere: two tangent directions at t0.
     tangent = np.linalg.svd(t0[None, :])[2][1:]

@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from romeo_harness.methods.vo.two_view import TwoViewConfig, _polish, _skew, initialise_two_view
+from romeo_harness.methods.vo.two_view import (
+    TwoViewConfig,
+    _decompose,
+    _polish,
+    _skew,
+    initialise_two_view,
+)
 
 # The grid of a 240x320 TUM-like camera at 1/8 resolution.
 GRID_H, GRID_W = 30, 40
@@ -140,7 +146,9 @@ def test_the_polish_moves_a_minimal_sample_model_to_the_fit_of_all_matches():
     uv_j = uv_j + np.random.default_rng(5).normal(scale=0.0625, size=uv_j.shape)
     off_R = Rotation.from_rotvec(np.radians([0.0, 1.0, 0.0])).as_matrix() @ R
     off_t = Rotation.from_rotvec(np.radians([10.0, 0.0, 0.0])).as_matrix() @ t
-    _, E = _polish(_skew(off_t / np.linalg.norm(off_t)) @ off_R, uv_i, uv_j, K, TwoViewConfig())
+    config = TwoViewConfig()
+    _, E = _polish(_decompose(_skew(off_t / np.linalg.norm(off_t)) @ off_R, uv_i, uv_j, K, config),
+                   uv_i, uv_j, K, config)
     _, R_got, t_got, _ = cv2.recoverPose(E, uv_i, uv_j, K, distanceThresh=1e9)[:4]
     rot_err, dir_err = _pose_errors_deg(_pose(R_got, t_got.ravel()), R, t)
     assert rot_err < 0.1 and dir_err < 1.0, (rot_err, dir_err)
