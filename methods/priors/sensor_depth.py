@@ -12,7 +12,9 @@ The depth reaches the method as the adapter delivers it (``Frame.depth_m``): reg
 the colour camera and put through the same undistortion, resizing and crop as the image,
 so that pixel (u, v) of both is one ray. Invalid pixels stay 0; RoMeO's guidance pools
 only valid pixels and gives the depth term zero weight on grid cells with none
-(:func:`methods.romeo.guidance.pool_valid`).
+(:func:`methods.romeo.guidance.pool_valid`). A keyframe with no depth image at all (the
+sensor's stream dropped the frame) has no depth term, once the sequence has brought depth
+before (:class:`methods.romeo.guidance.RomeoDepth`); here it is an error.
 """
 
 from __future__ import annotations

@@ -33,7 +33,13 @@ from romeo_harness.methods.romeo.gate import (
     photometric_error,
 )
 from romeo_harness.methods.romeo.mvs_trigger import mvs_condition
-from romeo_harness.methods.vo import DepthPrior, KeyframeView, WindowAccess, WindowView
+from romeo_harness.methods.vo import (
+    ConstantDepth,
+    DepthPrior,
+    KeyframeView,
+    WindowAccess,
+    WindowView,
+)
 
 REGULARIZATION_MODES = ("adaptive", "always", "never", "oracle")
 GATE_REFERENCES = ("initial", "keyframe")
@@ -186,11 +192,13 @@ class RomeoDepth:
         self.keyframes: dict[int, _KeyframeGuidance] = {}
         self.log = GuidanceLog(alpha=alpha)
         self._frame: tuple[int, np.ndarray, np.ndarray | None] | None = None
+        self._depth_seen = False  # a frame of this sequence has brought a depth image
 
     def set_frame(self, frame_index: int, image: np.ndarray, gt_depth_m: np.ndarray | None) -> None:
         """The frame the engine is about to track (the mono model runs only if it becomes
         a keyframe: non-keyframes never carry depth in this engine)."""
         self._frame = (frame_index, image, gt_depth_m)
+        self._depth_seen |= gt_depth_m is not None
 
     # ------------------------------------------------------------ DepthSource
 
@@ -203,6 +211,11 @@ class RomeoDepth:
         if self._frame is None or self._frame[0] != frame_index:
             raise RuntimeError(f"RomeoDepth.set_frame was not called for frame {frame_index}")
         _, rgb, gt_depth = self._frame
+        if self._measured_nothing(gt_depth):
+            # A sensor's depth stream drops frames (TUM's is associated within 20 ms, and
+            # fr3/teddy's frame 148 has no depth image that near): such a keyframe starts
+            # as DROID-VO's do and has no depth term (no guidance state: no gate, no MVS).
+            return ConstantDepth(1.0).initial_inv_depth(frame_index, rgb, grid_shape, previous)
         depth = self.mono.predict(rgb, frame_index, gt_depth)
         rho = pool_inverse_depth(depth, self.grid_factor, grid_shape)
         rho_t = torch.as_tensor(rho, dtype=torch.float64)
@@ -215,6 +228,13 @@ class RomeoDepth:
             valid=(torch.as_tensor(pool_valid(depth, self.grid_factor, grid_shape), dtype=torch.float64)
                    if getattr(self.mono, "masks_invalid", False) else None))
         return rho
+
+    def _measured_nothing(self, gt_depth: np.ndarray | None) -> bool:
+        """A sensor prior's keyframe without a valid depth pixel, in a sequence that has
+        brought depth before (a sequence without any still gets the sensor's error)."""
+        if not getattr(self.mono, "masks_invalid", False) or not self._depth_seen:
+            return False
+        return gt_depth is None or not (np.isfinite(gt_depth) & (gt_depth > 0)).any()
 
     def prior(self, keyframe_indices, confidence):
         self._forget(keyframe_indices)

@@ -54,6 +54,26 @@ def test_cells_without_a_valid_pixel_are_masked_not_filled() -> None:
     assert torch.allclose(weight.flatten()[1:], torch.full((5,), guidance.config.lam, dtype=torch.float64))
 
 
+def test_a_keyframe_the_sensor_has_no_depth_for_goes_without_a_depth_term() -> None:
+    """TUM's depth stream drops frames (fr3/teddy's frame 148 has no depth image within
+    20 ms): once the sequence has brought depth, such a keyframe starts from the previous
+    keyframe's depths, as DROID-VO's do, and has no depth term; a sequence that has
+    brought none is still the sensor's clear error."""
+    guidance = RomeoDepth(SensorDepth(), GuidanceConfig(regularization="always"), "indoor", 8)
+    image = np.zeros((16, 24, 3), np.uint8)
+    guidance.set_frame(0, image, None)
+    with pytest.raises(MethodError, match="no depth image"):
+        guidance.initial_inv_depth(0, None, (2, 3), None)
+    guidance.set_frame(1, image, _depth_with_hole())
+    guidance.initial_inv_depth(1, None, (2, 3), None)
+    guidance.set_frame(2, image, None)
+    previous = np.array([[np.nan, 0.5, 0.5], [0.25, 0.5, 1.0]])
+    rho = guidance.initial_inv_depth(2, None, (2, 3), previous)
+    np.testing.assert_array_equal(rho, [[0.5, 0.5, 0.5], [0.25, 0.5, 1.0]])  # the hole: the median
+    prior = guidance.prior([1, 2], torch.ones(2, 2, 3, dtype=torch.float64))
+    assert (prior.weight[1] == 0).all() and (prior.weight[0].flatten()[1:] > 0).all()
+
+
 def test_tables_mark_sensor_depth_rows() -> None:
     assert SENSOR_MARK == " [SENSOR DEPTH]"
     assert TableOptions(sensor_depth=frozenset({"romeo_vo_sensor"})).sensor_depth == {"romeo_vo_sensor"}
