@@ -72,7 +72,7 @@ class BAResult:
     inv_depth_information: torch.Tensor | None = None
 
 
-def _robust_weight(residual: torch.Tensor, delta: float, kernel: str, cutoff: torch.Tensor | float = float("inf")) -> torch.Tensor:
+def _robust_weight(residual: torch.Tensor, delta: float, kernel: str, cutoff: torch.Tensor) -> torch.Tensor:
     """IRLS weight per residual vector (E, P, 1), 0 beyond ``cutoff`` (E, 1, 1). Huber bounds an
     outlier's pull but keeps it (ten per cent of matches 15 px off still bias the fit);
     Cauchy lets it fade as 1/r^2, which is what uncertified matches need."""
@@ -264,13 +264,10 @@ def _orthonormalised(poses: torch.Tensor) -> torch.Tensor:
     return out
 
 
-def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str,
-                 cutoff: torch.Tensor | float = float("inf")) -> float:
+def _robust_cost(r, weight, rho, depth_prior, delta: float, kernel: str, cutoff: torch.Tensor) -> float:
     """sum of conf * kernel(|r|) (both ~ |r|^2 below the width; constant beyond ``cutoff``,
     (E, 1, 1)) plus the depth prior term."""
-    norm = torch.linalg.norm(r, dim=-1)
-    if isinstance(cutoff, torch.Tensor):
-        norm = torch.minimum(norm, cutoff[..., 0])
+    norm = torch.minimum(torch.linalg.norm(r, dim=-1), cutoff[..., 0])
     if kernel == "cauchy":
         rho_r = delta * delta * torch.log1p((norm / delta) ** 2)
     else:

@@ -301,12 +301,13 @@ class VOEngine:
             else:
                 edge = self.measure_edge(grey_i=k.grey, grey_j=grey, poses=poses, rho=rho, ii=torch.tensor([e]),
                                          jj=torch.tensor([n]), edge_frames=(k.frame_index, frame_index))
+            trackable = edge.weight * self._trackable_pixels(k)
             if e == 0:
                 first = edge
                 coverage = self._check_confident(edge.weight, "frame-to-keyframe edge")
-                usable = edge.weight[:, 0] * self._trackable_pixels(k)[:, 0]  # the motion filter's
+                usable = trackable[:, 0]  # the motion filter's
             targets.append(edge.target)
-            weights.append(edge.weight * self._trackable_pixels(k) * self._depth_certainty(k, poses, rho, e, n))
+            weights.append(trackable * self._depth_certainty(k, poses, rho, e, n))
         fixed = torch.tensor([True] * n + [False])
         result = bundle_adjust(poses, rho, self.intrinsics, torch.arange(n), torch.full((n,), n),
                                torch.stack(targets), torch.stack(weights), fixed,
@@ -543,16 +544,15 @@ class VOEngine:
         TUM office the frames between keyframes were 11 mm off where the keyframes were
         1.8 mm; the edge from the next keyframe, on the other side of the frame, constrains
         that same trade the other way."""
-        by_index = {kf.frame_index: kf for kf in self._window}
-        order = [kf.frame_index for kf in self._window]
+        place = {kf.frame_index: k for k, kf in enumerate(self._window)}
         previous: tuple[int, torch.Tensor] | None = None  # (keyframe, pose) of the last frame
         for position, frame_index, grey, edge in self._held_frames:
             kf_index, _ = self.frame_refs[position]
-            kf = by_index.get(kf_index)
-            if kf is None:
+            k = place.get(kf_index)
+            if k is None:
                 continue
-            k = order.index(kf_index)
-            after = self._window[k + 1] if self.config.fill_max_frames and k + 1 < len(order) else None
+            kf = self._window[k]
+            after = self._window[k + 1] if self.config.fill_max_frames and k + 1 < len(self._window) else None
             # Start as live tracking does, from the previous frame (or the keyframe): the
             # stored relative pose has the scale from before the warm-up BA, which moves it.
             start = previous[1] if previous is not None and previous[0] == kf_index else kf.cam_from_world

@@ -96,24 +96,18 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
     first = None if E is None else _decompose(E, a, b, K, config)
     if first is None or first[3] < config.min_parallax_px:
         return None
-    starts = [first]
     others = []
     if config.lmeds_check:
         others.append(_essential(a, b, K, cv2.LMEDS)[0])
     if previous is not None and np.linalg.norm(previous[:3, 3]) > 1e-12:
         others.append(_skew(previous[:3, 3] / np.linalg.norm(previous[:3, 3])) @ previous[:3, :3])
-    starts += [start for start in (_decompose(E, a, b, K, config) for E in others if E is not None)
-               if start is not None]
-    best = None
-    for start in starts:
-        polished = _polish(start, a, b, K, config)
-        if best is None or polished[0] < best[0]:
-            best = polished
-    if best is None:
-        return None
-    _, E = best
-    inliers = (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8)
-    model = _pose_and_parallax(E, inliers, a, b, K)
+    starts = [first]
+    for other in others:
+        start = None if other is None else _decompose(other, a, b, K, config)
+        if start is not None:
+            starts.append(start)
+    _, E = min((_polish(start, a, b, K, config) for start in starts), key=lambda polished: polished[0])
+    model = _decompose(E, a, b, K, config)
     if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
         return None  # the best model shows too little baseline (near-pure rotation): wait
     R, t, inl, parallax, n_in = model
