@@ -29,8 +29,10 @@ datasets:
     options: {stride: 1, max_frames: 50, groundtruth: ../estimates/evo_pr746/V101_gt.txt}
     methods: [droid_vo, droid_vo_xfeat, constant_velocity]
 # romeo_vo_sensor (the paper's gate) and romeo_vo_sensor_always (the depth term on for
-# every keyframe) need the dataset's depth images: only the TUM-RGBD entries have them.
-methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always, constant_velocity]
+# every keyframe; romeo_vo_sensor_paper_lambda: that with the paper's lambda for DPT) need
+# the dataset's depth images: only the TUM-RGBD entries have them.
+methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always,
+          romeo_vo_sensor_paper_lambda, constant_velocity]
 trials: 1
 timeout_s: 3600  # per job; the slowest, XFeat on KITTI at 512x320, takes a few minutes here
 alignment: [se3, sim3]

@@ -1,8 +1,8 @@
 # RoMeO-VO with the sensor depth prior and the depth term on for every keyframe: the
 # paper's adaptive gate is built to switch a learned prior off where it is wrong, and its
 # 12-keyframe warm-up leaves the start unregularised; a depth sensor's error is of another
-# kind. Everything else (lambda 0.05 included) is RoMeO-VO's: an ablation of the gate on
-# real depth, not a tuned configuration.
+# kind. Everything else is RoMeO-VO [SENSOR DEPTH]'s (romeo_vo_sensor.yaml), lam 5 for the
+# sensor's noise and no MVS included: an ablation of the gate on real depth.
 method: romeo_vo
 conf:
   mono:
@@ -10,3 +10,5 @@ conf:
   oracle_fallback: false
   guidance:
     regularization: always
+    lam: 5.0
+    use_mvs: false
