@@ -1,11 +1,12 @@
 """RoMeO-VO's sensor depth prior holds the metric scale on real frames.
 
 The first 40 frames of TUM fr3/teddy (real-sequences: a Kinect's depth images, mocap
-ground truth; 0.54 m of path), run with the committed configuration
+ground truth; 0.54 m of path), preprocessed as configs/datasets/tum_rgbd.yaml says (320x240,
+as make table-real runs it), with the committed configuration
 configs/methods/romeo_vo_sensor_always.yaml. With metric depth the estimate needs no
 scale: the SE(3)-aligned ATE stays near the Sim(3)-aligned RTE and the Sim(3) scale near 1.
-Measured (one torch thread): lambda 5, the configuration's, ATE/RTE 1.05 and scale 1.008;
-the paper's 0.05 (tuned for DPT's ~10 % error), ATE/RTE 1.52 and scale 0.972.
+Measured (one torch thread): lambda 5, the configuration's, ATE/RTE 1.10 and Sim(3) scale
+1.012; the paper's 0.05 (tuned for DPT's ~10 % error), ATE/RTE 1.34 and scale 0.978.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from romeo_harness.bench.ladder import run_estimate
 from romeo_harness.core.association import associate
 from romeo_harness.core.metrics import ate, rte
 from romeo_harness.run.config_files import deep_merge, real_data_root
+from romeo_harness.run.dataset_config import load_dataset_config
 from romeo_harness.run.experiment import method_entry
 
 FRAMES = 40
@@ -29,8 +31,8 @@ def _run(extra: dict) -> tuple[float, float]:
     if not root.is_dir():
         pytest.skip(f"real sequences not found at {root} (set HARNESS_REAL_DATA)")
     conf = deep_merge(method_entry("romeo_vo_sensor_always", [CONFIGS]).conf_for("tum_rgbd"), extra)
-    seq, estimate, _, _ = run_estimate("romeo_vo", conf, "tum_rgbd", root, "rgbd_dataset_freiburg3_teddy",
-                                       {"stride": 1, "max_frames": FRAMES})
+    options = load_dataset_config("tum_rgbd", {"stride": 1, "max_frames": FRAMES}).options
+    seq, estimate, _, _ = run_estimate("romeo_vo", conf, "tum_rgbd", root, "rgbd_dataset_freiburg3_teddy", options)
     assert estimate.status.state == "ok"
     assoc = associate(ref=seq.gt, est=estimate.trajectory, max_dt_s=0.02)
     aligned = rte(assoc)
@@ -39,5 +41,5 @@ def _run(extra: dict) -> tuple[float, float]:
 
 def test_the_sensor_prior_sets_the_metric_scale() -> None:
     ratio, scale = _run({})
-    assert ratio <= 1.3  # measured 1.05 (make table-real's goal on all 150 frames: 1.3)
-    assert abs(scale - 1.0) <= 0.02  # measured 0.008
+    assert ratio <= 1.25  # measured 1.10 (lambda 0.05: 1.34)
+    assert abs(scale - 1.0) <= 0.02  # measured 0.012 (lambda 0.05: 0.022)
