@@ -8,16 +8,16 @@
 # 0.110 on NYUv2); a structured-light sensor's is about 1 % at 1-3 m (random error and
 # disparity quantisation of the Kinect, Khoshelham & Elberink 2012). Scaled by that
 # variance ratio: 0.05 * (0.10 / 0.01)^2 = 5. With the paper's 0.05 the flow terms
-# outweigh the measurement and the scale drifts (fr3/teddy, always regularised: Sim(3)
-# scale 0.964, ATE/RTE 3.6; with 5: 1.003, 1.04, in a one-thread probe; make table-real
-# runs romeo_vo_sensor_paper_lambda, the same with 0.05, beside it).
+# outweigh the measurement and the scale drifts (make table-real, fr3/teddy, always
+# regularised: Sim(3) scale 0.965, ATE/RTE 3.17 with 0.05; 1.012 and 1.45 with 5; the
+# romeo_vo_sensor_paper_lambda row is the 0.05 run).
 #
 # use_mvs false: the MVS prior (Eq. 3) replaces a keyframe's prior depth by a plane sweep
 # over three keyframes, because a monocular network's depth is worse than multi-view
-# geometry; a sensor's measurement is better than both. With it, on teddy the sweep
-# replaced the sensor depth on 5 of the last window's 12 keyframes, where the final depth
-# was up to 4.8 times the sensor's on a quarter of the cells (interquartile range of
-# depth / sensor 1.03-4.8, against 0.99-1.01 without it).
+# geometry; a sensor's measurement is better than both. With it (probes at the native
+# 640x480), 4 of the final window's 12 keyframes at lambda 0.05, and 6 at 0.5, ended with
+# depths 3.6-5.2 times the sensor's at the upper quartile of their cells; without it, at
+# lambda 5, every keyframe's upper quartile was 1.002-1.010.
 method: romeo_vo
 conf:
   mono:
