@@ -18,6 +18,10 @@
 # 640x480), 4 of the final window's 12 keyframes at lambda 0.05, and 6 at 0.5, ended with
 # depths 3.6-5.2 times the sensor's at the upper quartile of their cells; without it, at
 # lambda 5, every keyframe's upper quartile was 1.002-1.010.
+#
+# prior_sampling centre: the sensor's depth read at each grid cell's centre, where the flow
+# is read, not averaged over the cell's 8x8 block: a sensor's depth image is sharp, and a
+# block across a depth edge mixes two surfaces (methods/romeo/guidance.py).
 method: romeo_vo
 conf:
   mono:
@@ -26,3 +30,4 @@ conf:
   guidance:
     lam: 5.0
     use_mvs: false
+    prior_sampling: centre

@@ -11,3 +11,4 @@ conf:
     regularization: always
     lam: 0.05
     use_mvs: false
+    prior_sampling: centre

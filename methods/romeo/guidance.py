@@ -40,8 +40,10 @@ from romeo_harness.methods.vo import (
     WindowAccess,
     WindowView,
 )
+from romeo_harness.methods.vo.flow import grid_centre_taps
 
 REGULARIZATION_MODES = ("adaptive", "always", "never", "oracle")
+PRIOR_SAMPLINGS = ("block", "centre")
 GATE_REFERENCES = ("initial", "keyframe")
 
 
@@ -64,6 +66,12 @@ class GuidanceConfig:
     # Also log eta' and eta for both resolutions and both references per keyframe (the
     # prior-corruption sweeps score every rule on one run); costs 3 more eta per keyframe.
     gate_diagnostics: bool = False
+    # Where the prior is read on the 1/8 grid: "block" (the mean inverse depth of each 8x8
+    # block) or "centre" (bilinear at the cell's centre, where the flow is read: valid
+    # pixels only). A learned prior is smooth and the two agree; a depth sensor's image is
+    # sharp, and a block straddling a depth edge averages two surfaces (fr3/teddy at
+    # 320x240, always regularised: Sim(3) scale 1.012 with blocks, 1.009 at centres).
+    prior_sampling: str = "block"
     use_mvs: bool = True
     mvs_after_iteration: int = 8  # Eq. 3 is checked after this BA iteration of a keyframe
     mvs_min_translation_m: float = 0.1
@@ -73,6 +81,7 @@ class GuidanceConfig:
 
     def __post_init__(self) -> None:
         choices = {"regularization": REGULARIZATION_MODES, "gate_resolution": GATE_RESOLUTIONS,
+                   "prior_sampling": PRIOR_SAMPLINGS,
                    "gate_brightness": BRIGHTNESS_MODELS, "gate_reference": GATE_REFERENCES}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -114,6 +123,27 @@ def pool_valid(depth_m: np.ndarray, factor: int, grid_shape: tuple[int, int]) ->
     depth = np.asarray(depth_m, np.float64)[: h * factor, : w * factor]
     valid = np.isfinite(depth) & (depth > 0)
     return valid.reshape(h, factor, w, factor).any(axis=(1, 3))
+
+
+def sample_inverse_depth_at_centres(depth_m: np.ndarray, factor: int,
+                                    grid_shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(inverse depth, valid) of each grid cell read bilinearly at its centre, factor
+    (u + 0.5) - 0.5, from the valid pixels among the four around it (their weights
+    renormalised); a cell with none of the four valid is invalid and takes the median of
+    the others, as :func:`pool_inverse_depth` fills its empty cells."""
+    h, w = grid_shape
+    depth = np.asarray(depth_m, np.float64)[: h * factor, : w * factor]
+    (rows, wy), (cols, wx) = grid_centre_taps(h * factor, factor), grid_centre_taps(w * factor, factor)
+    taps = depth[rows.reshape(-1)][:, cols.reshape(-1)].reshape(h, 2, w, 2)
+    weights = wy[:, :, None, None] * wx[None, None, :, :]
+    valid = np.isfinite(taps) & (taps > 0)
+    inverse = np.where(valid, 1.0 / np.where(valid, taps, 1.0), 0.0)
+    total = (weights * valid).sum((1, 3))
+    cells = total > 0
+    if not cells.any():
+        raise ValueError("the depth prior has no valid pixel")
+    rho = np.where(cells, (weights * inverse).sum((1, 3)) / np.maximum(total, 1e-12), np.nan)
+    return np.where(cells, rho, np.nanmedian(rho)), cells
 
 
 def prior_abs_rel(depth_m: np.ndarray, gt_depth_m: np.ndarray | None) -> float:
@@ -217,7 +247,13 @@ class RomeoDepth:
             # as DROID-VO's do and has no depth term (no guidance state: no gate, no MVS).
             return ConstantDepth(1.0).initial_inv_depth(frame_index, rgb, grid_shape, previous)
         depth = self.mono.predict(rgb, frame_index, gt_depth)
-        rho = pool_inverse_depth(depth, self.grid_factor, grid_shape)
+        if self.config.prior_sampling == "centre":
+            rho, cells = sample_inverse_depth_at_centres(depth, self.grid_factor, grid_shape)
+        else:
+            rho, cells = pool_inverse_depth(depth, self.grid_factor, grid_shape), None
+        masked = getattr(self.mono, "masks_invalid", False)
+        if masked and cells is None:
+            cells = pool_valid(depth, self.grid_factor, grid_shape)
         rho_t = torch.as_tensor(rho, dtype=torch.float64)
         always = self.config.regularization == "always"
         h, w = grid_shape[0] * self.grid_factor, grid_shape[1] * self.grid_factor
@@ -225,8 +261,7 @@ class RomeoDepth:
         self.keyframes[frame_index] = _KeyframeGuidance(
             rho_t, 1.0 / rho_t, gate=always, gt_depth_m=gt_depth[:h, :w] if keep_gt else None,
             prior_abs_rel=prior_abs_rel(depth, gt_depth),
-            valid=(torch.as_tensor(pool_valid(depth, self.grid_factor, grid_shape), dtype=torch.float64)
-                   if getattr(self.mono, "masks_invalid", False) else None))
+            valid=torch.as_tensor(cells, dtype=torch.float64) if masked else None)
         return rho
 
     def _measured_nothing(self, gt_depth: np.ndarray | None) -> bool:

@@ -9,7 +9,13 @@ import torch
 from romeo_harness.methods.base import MethodError
 from romeo_harness.methods.priors import MonoDepthConfig, make_mono_depth
 from romeo_harness.methods.priors.sensor_depth import SensorDepth
-from romeo_harness.methods.romeo.guidance import GuidanceConfig, RomeoDepth, pool_valid
+from romeo_harness.methods.romeo.guidance import (
+    GuidanceConfig,
+    RomeoDepth,
+    pool_inverse_depth,
+    pool_valid,
+    sample_inverse_depth_at_centres,
+)
 from romeo_harness.report.tables.layout import SENSOR_MARK, TableOptions
 
 
@@ -77,3 +83,27 @@ def test_a_keyframe_the_sensor_has_no_depth_for_goes_without_a_depth_term() -> N
 def test_tables_mark_sensor_depth_rows() -> None:
     assert SENSOR_MARK == " [SENSOR DEPTH]"
     assert TableOptions(sensor_depth=frozenset({"romeo_vo_sensor"})).sensor_depth == {"romeo_vo_sensor"}
+
+
+def test_centre_sampling_reads_the_cell_centre_not_the_block_across_an_edge() -> None:
+    """A depth edge inside the first cell column (x = 7 of 0..7): the block mean mixes the
+    two surfaces, the centre read (between x = 3 and 4) stays on the near one."""
+    depth = np.full((16, 16), 2.0)
+    depth[:, :7] = 1.0
+    rho, cells = sample_inverse_depth_at_centres(depth, 8, (2, 2))
+    np.testing.assert_allclose(rho, [[1.0, 0.5], [1.0, 0.5]])
+    np.testing.assert_allclose(pool_inverse_depth(depth, 8, (2, 2))[:, 0], 0.9375)
+    assert cells.all()
+
+
+def test_centre_sampling_uses_valid_taps_only_and_marks_cells_without_any() -> None:
+    depth = np.full((16, 16), 4.0)
+    depth[3, 3] = 0.0  # one of the first cell's four centre taps: the other three answer
+    depth[11:13, 11:13] = 0.0  # all four taps of the last cell: no prior there
+    rho, cells = sample_inverse_depth_at_centres(depth, 8, (2, 2))
+    assert cells.tolist() == [[True, True], [True, False]]
+    np.testing.assert_allclose(rho, 0.25)  # the empty cell takes the others' median
+    with pytest.raises(ValueError, match="no valid pixel"):
+        sample_inverse_depth_at_centres(np.zeros((16, 16)), 8, (2, 2))
+    with pytest.raises(ValueError, match="prior_sampling"):
+        GuidanceConfig(prior_sampling="nearest")
