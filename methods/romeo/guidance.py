@@ -70,7 +70,8 @@ class GuidanceConfig:
     # block) or "centre" (bilinear at the cell's centre, where the flow is read: valid
     # pixels only). A learned prior is smooth and the two agree; a depth sensor's image is
     # sharp, and a block straddling a depth edge averages two surfaces (fr3/teddy at
-    # 320x240, always regularised: Sim(3) scale 1.012 with blocks, 1.009 at centres).
+    # 320x240, always regularised: Sim(3) scale 1.012 with blocks, 1.009 at centres;
+    # ATE/RTE 1.45 and 1.30 in make table-real).
     prior_sampling: str = "block"
     use_mvs: bool = True
     mvs_after_iteration: int = 8  # Eq. 3 is checked after this BA iteration of a keyframe
