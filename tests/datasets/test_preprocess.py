@@ -82,6 +82,18 @@ def test_depth_uses_nearest_neighbour():
     assert out.dtype == np.float32 and set(np.unique(out)) <= {0.0, 2.0}
 
 
+def test_resized_depth_keeps_the_image_pixel_centres():
+    """Each resized depth pixel is the source pixel nearest to its centre's position,
+    (u + 0.5) * 640 / 352 - 0.5, the convention the image's own resize follows."""
+    pinhole = Camera.from_params(640, 480, *TUM_CAMERAS["fr3"][0])  # no undistortion
+    columns = np.tile(np.arange(1, 641, dtype=np.float32), (480, 1))  # depth = column + 1
+    out = Preprocess(pinhole, resize_wh=(352, 256)).depth(columns)
+    centres = (np.arange(352) + 0.5) * 640 / 352 - 0.5
+    assert np.abs(out[100] - 1 - centres).max() <= 0.5 + 1e-6  # INTER_NEAREST: up to 1.4 off
+    image = Preprocess(pinhole, resize_wh=(352, 256)).image(np.tile(np.arange(640, dtype=np.float32), (480, 1)))
+    np.testing.assert_allclose(image[100][1:-1], centres[1:-1], atol=1e-3)  # the image: the same centres
+
+
 def test_crop_larger_than_image_is_an_error():
     with pytest.raises(ConfigError, match="leaves no pixels"):
         Preprocess(FR1, crop_ltrb=(320, 0, 320, 0)).camera

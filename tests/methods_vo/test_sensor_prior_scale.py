@@ -5,8 +5,8 @@ ground truth; 0.54 m of path), preprocessed as configs/datasets/tum_rgbd.yaml sa
 as make table-real runs it), with the committed configuration
 configs/methods/romeo_vo_sensor_always.yaml. With metric depth the estimate needs no
 scale: the SE(3)-aligned ATE stays near the Sim(3)-aligned RTE and the Sim(3) scale near 1.
-Measured (one torch thread): lambda 5, the configuration's, ATE/RTE 1.07 and Sim(3) scale
-1.010; the paper's 0.05 (tuned for DPT's ~10 % error), ATE/RTE 1.46 and scale 0.974.
+Measured (one torch thread): lambda 5, the configuration's, ATE/RTE 1.06 and Sim(3) scale
+1.009; the paper's 0.05 (tuned for DPT's ~10 % error), ATE/RTE 1.51 and scale 0.972.
 """
 
 from __future__ import annotations
@@ -41,5 +41,5 @@ def _run(extra: dict) -> tuple[float, float]:
 
 def test_the_sensor_prior_sets_the_metric_scale() -> None:
     ratio, scale = _run({})
-    assert ratio <= 1.25  # measured 1.07 (lambda 0.05: 1.46)
-    assert abs(scale - 1.0) <= 0.02  # measured 0.010 (lambda 0.05: 0.026)
+    assert ratio <= 1.25  # measured 1.06 (lambda 0.05: 1.51)
+    assert abs(scale - 1.0) <= 0.02  # measured 0.009 (lambda 0.05: 0.028)
