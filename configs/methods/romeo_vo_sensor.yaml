@@ -10,8 +10,8 @@
 # variance ratio: 0.05 * (0.10 / 0.01)^2 = 5. With the paper's 0.05 the flow terms
 # outweigh the measurement and the scale drifts (make table-real, fr3/teddy, always
 # regularised, the prior averaged over 8x8 blocks: Sim(3) scale 0.965, ATE/RTE 3.17 with
-# 0.05; 1.012 and 1.45 with 5; read at centres, as below: 2.82 with 0.05, 1.30 with 5; the
-# romeo_vo_sensor_paper_lambda row is the 0.05 run).
+# 0.05; 1.012 and 1.45 with 5; read at centres, as below: 0.970 and 2.96 with 0.05, 1.009
+# and 1.30 with 5; the romeo_vo_sensor_paper_lambda row is the 0.05 run).
 #
 # use_mvs false: the MVS prior (Eq. 3) replaces a keyframe's prior depth by a plane sweep
 # over three keyframes, because a monocular network's depth is worse than multi-view

@@ -102,7 +102,7 @@ def test_the_teddy_goal_needs_metric_scale_and_a_lower_rte_than_droid_vo():
     good = _row("romeo_vo_sensor", TEDDY_KEY, 0.008, 1.78, ate_m=0.0096, plugin="romeo_vo", sensor=True)
     teddy = evaluate_goals([*droid, good])[1]
     assert teddy.verdict == "met"
-    assert teddy.figures == ("romeo_vo_sensor: ATE/RTE 1.20 (goal <= 1.3), RTE 0.0080 m vs "
+    assert teddy.figures == ("romeo_vo_sensor: ATE/RTE 1.200 (goal <= 1.3), RTE 0.0080 m vs "
                              "droid_vo 0.0100 m")
     off_scale = _row("romeo_vo_sensor", TEDDY_KEY, 0.008, 1.78, ate_m=0.012, plugin="romeo_vo", sensor=True)
     assert evaluate_goals([*droid, off_scale])[1].verdict == "not met"

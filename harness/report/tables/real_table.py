@@ -310,7 +310,7 @@ def evaluate_goals(rows: Sequence[RealRow]) -> tuple[Goal, ...]:
         below = best is None or rte < best.value("rte_m")
         than = (f"{best.display} {best.value('rte_m'):.4f} m" if best
                 else "every DROID-VO configuration lost track or failed")
-        figures = (f"{row.display}: ATE/RTE {ratio:.2f} (goal <= {TEDDY_ATE_OVER_RTE:g}), "
+        figures = (f"{row.display}: ATE/RTE {ratio:.3f} (goal <= {TEDDY_ATE_OVER_RTE:g}), "
                    f"RTE {rte:.4f} m vs {than}")
         met = ratio <= TEDDY_ATE_OVER_RTE and below
         goals.append(Goal(text, "met" if met else "not met", figures))
