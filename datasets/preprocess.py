@@ -99,7 +99,7 @@ class Preprocess:
 
     def image(self, image: np.ndarray) -> np.ndarray:
         """(H, W[, C]) uint8 as stored -> as the method receives it."""
-        return self._apply(image, cv2.INTER_LINEAR)
+        return self._apply(image, cv2.INTER_LINEAR, cv2.INTER_LINEAR)
 
     def depth(self, depth_m: np.ndarray) -> np.ndarray:
         """(H, W) float32 metres; nearest-neighbour everywhere so edges stay sharp. The
@@ -108,13 +108,12 @@ class Preprocess:
         off: at teddy's 640 -> 352 columns, 0.9 source px)."""
         return self._apply(depth_m, cv2.INTER_NEAREST, cv2.INTER_NEAREST_EXACT).astype(np.float32, copy=False)
 
-    def _apply(self, array: np.ndarray, interpolation: int, resize_interpolation: int | None = None) -> np.ndarray:
+    def _apply(self, array: np.ndarray, remap_interpolation: int, resize_interpolation: int) -> np.ndarray:
         if self.remaps:
             map_x, map_y = self._maps
-            array = cv2.remap(array, map_x, map_y, interpolation, borderMode=cv2.BORDER_CONSTANT)
+            array = cv2.remap(array, map_x, map_y, remap_interpolation, borderMode=cv2.BORDER_CONSTANT)
         if self.resize_wh is not None and tuple(self.resize_wh) != (array.shape[1], array.shape[0]):
-            array = cv2.resize(array, tuple(self.resize_wh),
-                               interpolation=interpolation if resize_interpolation is None else resize_interpolation)
+            array = cv2.resize(array, tuple(self.resize_wh), interpolation=resize_interpolation)
         left, top, right, bottom = self.crop_ltrb
         if any(self.crop_ltrb):
             array = array[top: array.shape[0] - bottom, left: array.shape[1] - right]

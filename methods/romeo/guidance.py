@@ -106,15 +106,23 @@ def pool_inverse_depth(depth_m: np.ndarray, factor: int, grid_shape: tuple[int, 
     """Mean inverse depth of each factor x factor cell; cells without a valid depth take
     the median of the others (a depth model always answers, but an oracle may not)."""
     h, w = grid_shape
-    depth = np.asarray(depth_m, np.float64)[: h * factor, : w * factor]
-    valid = np.isfinite(depth) & (depth > 0)
-    inv = np.where(valid, 1.0 / np.where(valid, depth, 1.0), 0.0)
+    inv, valid = _inverse_where_valid(np.asarray(depth_m, np.float64)[: h * factor, : w * factor])
     cells = inv.reshape(h, factor, w, factor).sum((1, 3))
     counts = valid.reshape(h, factor, w, factor).sum((1, 3))
-    pooled = np.where(counts > 0, cells / np.maximum(counts, 1), np.nan)
-    if np.isnan(pooled).all():
+    return _median_filled(np.where(counts > 0, cells / np.maximum(counts, 1), np.nan))
+
+
+def _inverse_where_valid(depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(1 / depth, 0 where invalid) and the valid mask (finite, positive)."""
+    valid = np.isfinite(depth) & (depth > 0)
+    return np.where(valid, 1.0 / np.where(valid, depth, 1.0), 0.0), valid
+
+
+def _median_filled(rho: np.ndarray) -> np.ndarray:
+    """Grid inverse depths with NaN (cells without a valid pixel) set to the others' median."""
+    if np.isnan(rho).all():
         raise ValueError("the depth prior has no valid pixel")
-    return np.where(np.isnan(pooled), np.nanmedian(pooled), pooled)
+    return np.where(np.isnan(rho), np.nanmedian(rho), rho)
 
 
 def pool_valid(depth_m: np.ndarray, factor: int, grid_shape: tuple[int, int]) -> np.ndarray:
@@ -137,14 +145,11 @@ def sample_inverse_depth_at_centres(depth_m: np.ndarray, factor: int,
     (rows, wy), (cols, wx) = grid_centre_taps(h * factor, factor), grid_centre_taps(w * factor, factor)
     taps = depth[rows.reshape(-1)][:, cols.reshape(-1)].reshape(h, 2, w, 2)
     weights = wy[:, :, None, None] * wx[None, None, :, :]
-    valid = np.isfinite(taps) & (taps > 0)
-    inverse = np.where(valid, 1.0 / np.where(valid, taps, 1.0), 0.0)
+    inverse, valid = _inverse_where_valid(taps)
     total = (weights * valid).sum((1, 3))
     cells = total > 0
-    if not cells.any():
-        raise ValueError("the depth prior has no valid pixel")
     rho = np.where(cells, (weights * inverse).sum((1, 3)) / np.maximum(total, 1e-12), np.nan)
-    return np.where(cells, rho, np.nanmedian(rho)), cells
+    return _median_filled(rho), cells
 
 
 def prior_abs_rel(depth_m: np.ndarray, gt_depth_m: np.ndarray | None) -> float:
