@@ -43,7 +43,6 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 
@@ -52,8 +51,9 @@ class TwoViewConfig:
     min_inliers: int = 30  # fewer inliers: no initialisation yet
     lmeds_check: bool = True  # also fit by least median of squares: one more candidate
     refine_kernel_px: float = 0.25  # the width of the candidates' polish (grid px Sampson distance) ...
-    refine_loss: str = "arctan"  # ... and its kernel (scipy least_squares) ...
-    refine_rounds: int = 3  # ... narrowed this many times to the residuals' robust spread
+    refine_loss: str = "arctan"  # ... and its kernel (arctan or cauchy) ...
+    refine_rounds: int = 3  # ... narrowed this many times to the residuals' robust spread ...
+    refine_iterations: int = 30  # ... each round this many Levenberg-Marquardt steps at most
     ransac_threshold_px: float = 0.5  # MAGSAC++'s largest noise scale (grid px)
     min_parallax_px: float = 1.0  # median rotation-compensated flow on the grid below this:
     # too little baseline to tell the translation's direction (near-pure rotation)
@@ -106,19 +106,17 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         start = None if other is None else _decompose(other, a, b, K, config)
         if start is not None:
             starts.append(start)
-    _, E = min((_polish(start, a, b, K, config) for start in starts), key=lambda polished: polished[0])
-    model = _decompose(E, a, b, K, config)
+    _, R, t = min((_polish(start, a, b, K, config) for start in starts), key=lambda polished: polished[0])
+    model = _model(R, t, a, b, K, config)
     if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
         return None  # the best model shows too little baseline (near-pure rotation): wait
-    R, t, inl, parallax, n_in = model
-    rays_i = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1)
-    rho_unit = _triangulate_inv_depth(rays_i, b, K, R, t.ravel())
+    R, t, inl, parallax, n_in, rho_unit = model
     ok = inl & np.isfinite(rho_unit) & (rho_unit > 0) & (init_inv_depth[use] > 0)
     if ok.sum() < config.min_inliers:
         return None
     scale = float(np.median(rho_unit[ok] / init_inv_depth[use][ok]))
     pose = np.eye(4)
-    pose[:3, :3], pose[:3, 3] = R, t.ravel() * scale
+    pose[:3, :3], pose[:3, 3] = R, t * scale
     inv_depth = np.full(len(uv_i), np.nan)
     inv_depth[use[ok]] = rho_unit[ok] / scale
     return TwoView(pose, inv_depth, int(n_in), parallax)
@@ -129,32 +127,123 @@ def _decompose(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray, confi
     return _pose_and_parallax(E, (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8), a, b, K)
 
 
-def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray, config: TwoViewConfig) -> tuple[float, np.ndarray]:
-    """(median Sampson distance, E) after robust least squares on the Sampson distances of
-    every correspondence, over the rotation and translation direction (5 parameters),
-    started from a model's cheirality-chosen decomposition (:func:`_decompose`)."""
-    R0, t0 = start[0], start[1].ravel() / np.linalg.norm(start[1])
-    # The translation moves on the unit sphere: two tangent directions at t0.
-    tangent = np.linalg.svd(t0[None, :])[2][1:]
+def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray,
+            config: TwoViewConfig) -> tuple[float, np.ndarray, np.ndarray]:
+    """(median Sampson distance, R, unit t) after robust least squares on the Sampson
+    distances of every correspondence, over the rotation and translation direction (5
+    parameters), started from a model's cheirality-chosen decomposition (:func:`_decompose`).
 
-    def essential(x: np.ndarray) -> np.ndarray:
-        t = t0 + tangent.T @ x[3:]
-        return _skew(t / np.linalg.norm(t)) @ Rotation.from_rotvec(x[:3]).as_matrix() @ R0
+    The same start gives the same bits on every machine. The cost is nearly flat along the
+    bas-relief valley of a short baseline, so where a solver stops along it is decided by
+    rounding: scipy's ``least_squares`` (LAPACK on OpenBLAS, whose kernels are chosen by
+    CPU or by OPENBLAS_CORETYPE) gave answers 3e-8 apart from one start, and the flow step
+    turns 3e-8 into different measurements (DIS's patch search makes discrete choices): on
+    the bench suite one sequence's RTE moved 80 % between two kernels. So the polish is
+    Levenberg-Marquardt on iteratively reweighted residuals in elementwise arithmetic,
+    with its own 5x5 solve, and starts from the candidate rounded to float32, so that
+    OpenCV's last digits (its solvers also run on OpenBLAS) do not reach it either."""
+    R0, t0 = _rounded(start[0], start[1].ravel())
+    tangent = _tangent_basis(t0)  # the translation moves on the unit sphere
+
+    def pose(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = t0 + x[3] * tangent[0] + x[4] * tangent[1]
+        return _matmul3(Rotation.from_rotvec(x[:3]).as_matrix(), R0), t / np.sqrt(np.sum(t * t))
 
     def residuals(x: np.ndarray) -> np.ndarray:
-        return _signed_sampson(essential(x), a, b, K)
+        return _signed_sampson(_essential_of(*pose(x)), a, b, K)
 
     # Graduated: the kernel narrows to three robust standard deviations of the residuals,
     # so a few wrong matches that happen to lie near their epipolar lines stop pulling
     # (at a kernel of 0.25 px they bent an exact start 1.3 degrees in direction).
     x, width = np.zeros(5), config.refine_kernel_px
     for _ in range(config.refine_rounds):
-        x = least_squares(residuals, x, loss=config.refine_loss, f_scale=width,
-                          x_scale=np.array([1e-2, 1e-2, 1e-2, 1e-1, 1e-1]), max_nfev=50).x
+        x = _robust_levenberg_marquardt(residuals, x, width, config.refine_loss, config.refine_iterations)
         sigma = 1.4826 * float(np.median(np.abs(residuals(x))))
         width = min(width, max(3.0 * sigma, 1e-9))
-    polished = essential(x)
-    return float(np.median(_sampson(polished, a, b, K))), polished
+    R, t = pose(x)
+    return float(np.median(_sampson(_essential_of(R, t), a, b, K))), R, t
+
+
+_STEPS = np.array([1e-6, 1e-6, 1e-6, 1e-5, 1e-5])  # central differences: radians, unit sphere
+
+
+def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: str, iterations: int) -> np.ndarray:
+    """Minimise sum(rho((r / width)^2)) over ``x`` by Levenberg-Marquardt on iteratively
+    reweighted residuals (``loss``: ``arctan`` or ``cauchy``), a fixed number of
+    iterations, in elementwise numpy only (:func:`_polish`)."""
+
+    def cost(r: np.ndarray) -> float:
+        z = (r / width) ** 2
+        return float(np.sum(np.arctan(z) if loss == "arctan" else np.log1p(z)))
+
+    r = residuals(x)
+    current, damping = cost(r), 1e-3
+    for _ in range(iterations):
+        z = (r / width) ** 2
+        w = 1.0 / (1.0 + z * z) if loss == "arctan" else 1.0 / (1.0 + z)
+        J = np.stack([(residuals(x + dx) - residuals(x - dx)) / (2.0 * dx[k])
+                      for k, dx in enumerate(np.diag(_STEPS))], axis=1)
+        H = np.sum((w[:, None, None] * J[:, :, None]) * J[:, None, :], axis=0)
+        g = np.sum((w * r)[:, None] * J, axis=0)
+        while damping < 1e12:
+            step = _solve_spd(H + damping * np.diag(np.diag(H)), -g)
+            trial = residuals(x + step)
+            trial_cost = cost(trial)
+            if trial_cost < current:
+                x, r, current, damping = x + step, trial, trial_cost, max(damping / 10.0, 1e-9)
+                break
+            damping *= 10.0
+        else:
+            return x  # no step lowers the cost: a minimum to the last digits
+    return x
+
+
+def _solve_spd(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A^-1 b`` for a small symmetric positive definite ``A`` by Cholesky, in plain
+    arithmetic: LAPACK's answer would depend on the BLAS kernel (:func:`_polish`)."""
+    n = len(b)
+    L = np.zeros_like(A)
+    for i in range(n):
+        for j in range(i + 1):
+            s = A[i, j] - sum(L[i, k] * L[j, k] for k in range(j))
+            L[i, j] = np.sqrt(max(s, 1e-300)) if i == j else s / L[j, j]
+    y = np.zeros(n)
+    for i in range(n):
+        y[i] = (b[i] - sum(L[i, k] * y[k] for k in range(i))) / L[i, i]
+    x = np.zeros(n)
+    for i in reversed(range(n)):
+        x[i] = (y[i] - sum(L[k, i] * x[k] for k in range(i + 1, n))) / L[i, i]
+    return x
+
+
+def _rounded(R: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A pose with its rotation vector and unit translation rounded to float32."""
+    rotvec = Rotation.from_matrix(R).as_rotvec().astype(np.float32).astype(np.float64)
+    t = t.astype(np.float32).astype(np.float64)
+    return Rotation.from_rotvec(rotvec).as_matrix(), t / np.sqrt(np.sum(t * t))
+
+
+def _tangent_basis(t: np.ndarray) -> np.ndarray:
+    """(2, 3) orthonormal directions perpendicular to the unit vector ``t``."""
+    helper = np.eye(3)[int(np.argmin(np.abs(t)))]
+    u = np.cross(t, helper)
+    u = u / np.sqrt(np.sum(u * u))
+    return np.stack([u, np.cross(t, u)])
+
+
+def _model(R: np.ndarray, t: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray, config: TwoViewConfig):
+    """(R, t, inlier mask, median rotation-compensated flow of the inliers, inlier count,
+    inverse depths at unit baseline) of a polished pose: inliers within the Sampson
+    threshold and in front of both cameras. Elementwise arithmetic only (no BLAS), so the
+    answer does not depend on the machine's kernels (:func:`_polish`)."""
+    rays = _rays(a, K)
+    rho = _triangulate_inv_depth(rays, b, K, R, t)
+    with np.errstate(invalid="ignore"):
+        in_front = (rho > 0) & (_apply(R, rays)[:, 2] + rho * t[2] > 0)
+    inl = in_front & (_sampson(_essential_of(R, t), a, b, K) < config.ransac_threshold_px)
+    if not inl.any():
+        return None
+    return R, t, inl, _parallax(R, a, b, K, inl), int(inl.sum()), rho
 
 
 def _skew(t: np.ndarray) -> np.ndarray:
@@ -173,6 +262,34 @@ def _essential(a: np.ndarray, b: np.ndarray, K: np.ndarray, method: int, thresho
     return E, mask
 
 
+def _rays(uv: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """(P, 3) z = 1 rays of grid pixels."""
+    return np.stack([(uv[:, 0] - K[0, 2]) / K[0, 0], (uv[:, 1] - K[1, 2]) / K[1, 1], np.ones(len(uv))], 1)
+
+
+def _apply(M: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``x @ M.T`` for (P, 3) rows and a 3x3 ``M`` in elementwise arithmetic: numpy's ``@``
+    calls BLAS, whose kernels round differently on different CPUs (:func:`_polish`)."""
+    return x[:, :1] * M[:, 0] + x[:, 1:2] * M[:, 1] + x[:, 2:3] * M[:, 2]
+
+
+def _matmul3(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A @ B`` for 3x3 matrices without BLAS (:func:`_apply`)."""
+    return (A[:, :, None] * B[None, :, :]).sum(axis=1)
+
+
+def _essential_of(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return _matmul3(_skew(t), R)
+
+
+def _parallax(R: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray, inl: np.ndarray) -> float:
+    """Median distance of the inliers' targets from where the rotation alone takes them."""
+    rotated = _apply(R, _rays(a, K))
+    rotated_px = np.stack([K[0, 0] * rotated[:, 0] / rotated[:, 2] + K[0, 2],
+                           K[1, 1] * rotated[:, 1] / rotated[:, 2] + K[1, 2]], 1)
+    return float(np.median(np.sqrt(np.sum((b - rotated_px) ** 2, axis=1))[inl]))
+
+
 def _pose_and_parallax(E, mask, a, b, K):
     """(R, t, inlier mask, median rotation-compensated flow of the inliers, inlier count)
     of an essential matrix, or None."""
@@ -182,22 +299,19 @@ def _pose_and_parallax(E, mask, a, b, K):
     inl = mask.ravel() > 0
     if not inl.any():
         return None
-    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
-    rotated = np.stack([(a[:, 0] - cx) / fx, (a[:, 1] - cy) / fy, np.ones(len(a))], 1) @ R.T
-    rotated_px = np.stack([fx * rotated[:, 0] / rotated[:, 2] + cx, fy * rotated[:, 1] / rotated[:, 2] + cy], 1)
-    parallax = float(np.median(np.linalg.norm(b - rotated_px, axis=1)[inl]))
-    return R, t, inl, parallax, int(n_in)
+    return R, t, inl, _parallax(R, a, b, K, inl), int(n_in)
 
 
 def _signed_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Signed Sampson distance (grid px, the first-order distance to the epipolar
     constraint) of each correspondence a -> b under E."""
-    K_inv = np.linalg.inv(K)
-    F = K_inv.T @ E @ K_inv
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    K_inv = np.array([[1.0 / fx, 0.0, -cx / fx], [0.0, 1.0 / fy, -cy / fy], [0.0, 0.0, 1.0]])
+    F = _matmul3(_matmul3(K_inv.T, E), K_inv)
     x1 = np.column_stack([a, np.ones(len(a))])
     x2 = np.column_stack([b, np.ones(len(b))])
-    Fx1, Ftx2 = x1 @ F.T, x2 @ F
-    algebraic = np.einsum("ij,ij->i", x2, Fx1)
+    Fx1, Ftx2 = _apply(F, x1), _apply(F.T, x2)
+    algebraic = np.sum(x2 * Fx1, axis=1)
     denom = Fx1[:, 0] ** 2 + Fx1[:, 1] ** 2 + Ftx2[:, 0] ** 2 + Ftx2[:, 1] ** 2
     return algebraic / np.sqrt(np.maximum(denom, 1e-300))
 
@@ -213,7 +327,7 @@ def _triangulate_inv_depth(rays_i: np.ndarray, uv_j: np.ndarray, K: np.ndarray, 
     equations in (1, rho) are solved by least squares per point. NaN when ill-posed."""
     x = (uv_j[:, 0] - K[0, 2]) / K[0, 0]
     y = (uv_j[:, 1] - K[1, 2]) / K[1, 1]
-    q = rays_i @ R.T  # R ray: X_j = q / rho + t  <=>  rho X_j = q + rho t
+    q = _apply(R, rays_i)  # R ray: X_j = q / rho + t  <=>  rho X_j = q + rho t
     # x = (q_x + rho t_x) / (q_z + rho t_z)  ->  rho (t_x - x t_z) = x q_z - q_x
     a1, b1 = t[0] - x * t[2], x * q[:, 2] - q[:, 0]
     a2, b2 = t[1] - y * t[2], y * q[:, 2] - q[:, 1]

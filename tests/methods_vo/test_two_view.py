@@ -4,7 +4,6 @@ exact correspondence within a loose inlier threshold."""
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -147,8 +146,66 @@ def test_the_polish_moves_a_minimal_sample_model_to_the_fit_of_all_matches():
     off_R = Rotation.from_rotvec(np.radians([0.0, 1.0, 0.0])).as_matrix() @ R
     off_t = Rotation.from_rotvec(np.radians([10.0, 0.0, 0.0])).as_matrix() @ t
     config = TwoViewConfig()
-    _, E = _polish(_decompose(_skew(off_t / np.linalg.norm(off_t)) @ off_R, uv_i, uv_j, K, config),
-                   uv_i, uv_j, K, config)
-    _, R_got, t_got, _ = cv2.recoverPose(E, uv_i, uv_j, K, distanceThresh=1e9)[:4]
-    rot_err, dir_err = _pose_errors_deg(_pose(R_got, t_got.ravel()), R, t)
+    _, R_got, t_got = _polish(_decompose(_skew(off_t / np.linalg.norm(off_t)) @ off_R, uv_i, uv_j, K, config),
+                              uv_i, uv_j, K, config)
+    rot_err, dir_err = _pose_errors_deg(_pose(R_got, t_got), R, t)
     assert rot_err < 0.1 and dir_err < 1.0, (rot_err, dir_err)
+
+
+def _noisy_problem_with_outliers(seed: int):
+    uv_i, uv_j, _, R, t = _problem(6.0, 0.1, seed)
+    rng = np.random.default_rng(seed)
+    uv_j = uv_j + rng.normal(scale=0.0625, size=uv_j.shape)
+    wrong = rng.random(len(uv_j)) < 0.1
+    uv_j[wrong] = rng.random((int(wrong.sum()), 2)) * [GRID_W, GRID_H]
+    return uv_i, uv_j, R, t
+
+
+def test_the_polish_gives_the_same_bits_from_a_start_differing_in_its_last_digits():
+    """The candidates come from OpenCV's solvers, which run on OpenBLAS and so differ in
+    their last digits between BLAS kernels; the polish must not carry that on (the flow
+    step turned 3e-8 of difference into an 80 % change of RTE on the bench suite)."""
+    fx, fy, cx, cy = INTRINSICS
+    K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1.0]])
+    uv_i, uv_j, R, t = _noisy_problem_with_outliers(seed=7)
+    config = TwoViewConfig()
+    start_R = Rotation.from_rotvec(np.radians([0.0, 0.5, 0.0])).as_matrix() @ R
+    start_t = Rotation.from_rotvec(np.radians([5.0, 0.0, 0.0])).as_matrix() @ t
+    nudged_R = Rotation.from_rotvec(Rotation.from_matrix(start_R).as_rotvec() + 3e-15).as_matrix()
+    nudged_t = start_t * (1 + 1e-14)
+    results = [_polish(_decompose(_skew(tt / np.linalg.norm(tt)) @ RR, uv_i, uv_j, K, config), uv_i, uv_j, K, config)
+               for RR, tt in ((start_R, start_t), (nudged_R, nudged_t))]
+    assert not np.array_equal(start_R, nudged_R)
+    assert results[0][0] == results[1][0]
+    assert np.array_equal(results[0][1], results[1][1]) and np.array_equal(results[0][2], results[1][2])
+
+
+_KERNEL_PROBE = """
+import sys, numpy as np
+from romeo_harness.methods.vo.two_view import TwoViewConfig, initialise_two_view
+uv_i, uv_j = np.load({problem!r})
+init = initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), {intrinsics!r}, np.ones(len(uv_i)),
+                           TwoViewConfig(min_parallax_px=0.3))
+sys.stdout.write(init.cam_j_from_cam_i.tobytes().hex() + np.nan_to_num(init.inv_depth).tobytes().hex())
+"""
+
+
+def test_the_start_is_the_same_to_the_bit_on_two_openblas_kernels(tmp_path):
+    """numpy, scipy and OpenCV choose an OpenBLAS kernel by CPU, or by OPENBLAS_CORETYPE
+    (some machines of this kind set it); the start must not depend on which. (The
+    problem is made here once: made in each process, its ``@`` differs too.)"""
+    import os
+    import subprocess
+    import sys
+
+    uv_i, uv_j, _, _ = _noisy_problem_with_outliers(seed=3)
+    np.save(tmp_path / "problem.npy", np.stack([uv_i, uv_j]))
+    code = _KERNEL_PROBE.format(problem=str(tmp_path / "problem.npy"), intrinsics=INTRINSICS)
+    outputs = []
+    for kernel in (None, "Sandybridge"):
+        env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_CORETYPE"}
+        if kernel:
+            env["OPENBLAS_CORETYPE"] = kernel
+        outputs.append(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                      text=True, check=True).stdout)
+    assert outputs[0] and outputs[0] == outputs[1]
