@@ -58,6 +58,8 @@ class TwoViewConfig:
     min_parallax_px: float = 1.0  # median rotation-compensated flow on the grid below this:
     # too little baseline to tell the translation's direction (near-pure rotation)
     remeasure_rounds: int = 2  # the edge measured again from the pose and depths found
+    undecided_direction_deg: float = 20.0  # a candidate this far from the best in direction ...
+    undecided_z: float = 3.0  # ... must fit worse by this many standard errors, else wait
 
 
 @dataclass(frozen=True)
@@ -106,7 +108,10 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
         start = None if other is None else _decompose(other, a, b, K, config)
         if start is not None:
             starts.append(start)
-    _, R, t = min((_polish(start, a, b, K, config) for start in starts), key=lambda polished: polished[0])
+    polished = [_polish(start, a, b, K, config) for start in starts]
+    _, R, t = min(polished, key=lambda candidate: candidate[0])
+    if any(_undecided((R, t), other[1:], a, b, K, config) for other in polished):
+        return None  # another direction fits as well: the baseline does not decide it yet
     model = _model(R, t, a, b, K, config)
     if model is None or model[3] < config.min_parallax_px or model[4] < config.min_inliers:
         return None  # the best model shows too little baseline (near-pure rotation): wait
@@ -125,6 +130,29 @@ def initialise_two_view(uv_i: np.ndarray, uv_j: np.ndarray, weight: np.ndarray,
 def _decompose(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray, config: TwoViewConfig):
     """:func:`_pose_and_parallax` of ``E`` on the matches within the inlier threshold."""
     return _pose_and_parallax(E, (_sampson(E, a, b, K) < config.ransac_threshold_px).astype(np.uint8), a, b, K)
+
+
+def _undecided(best: tuple[np.ndarray, np.ndarray], other: tuple[np.ndarray, np.ndarray], a: np.ndarray,
+               b: np.ndarray, K: np.ndarray, config: TwoViewConfig) -> bool:
+    """Whether a polished candidate with a translation direction more than
+    ``undecided_direction_deg`` away from the best's fits the matches as well: by a paired
+    test on the matches' squared Sampson distances (truncated at three robust standard
+    deviations, so wrong matches count as much under either model), not by the medians
+    alone, which noise decides at a short baseline. On the Cambridge-like campus with 1 px
+    of noise and one match in ten wrong, frame 1's candidates 90 degrees off in direction
+    had median distances within 2 % of the right one's, one of them 1.2 % lower: it started
+    the BA, and the scale collapsed (22.5 % RTE)."""
+    cos = float(np.sum(best[1] * other[1]))
+    if cos > np.cos(np.radians(config.undecided_direction_deg)):
+        return False
+    d_best = _sampson(_essential_of(*best), a, b, K)
+    d_other = _sampson(_essential_of(*other), a, b, K)
+    cut = (3.0 * 1.4826 * float(np.median(d_best))) ** 2
+    gain = np.minimum(d_other ** 2, cut) - np.minimum(d_best ** 2, cut)
+    spread = float(np.std(gain))
+    if spread == 0.0:
+        return False
+    return bool(float(np.mean(gain)) * np.sqrt(len(gain)) / spread < config.undecided_z)
 
 
 def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray,

@@ -13,6 +13,7 @@ from romeo_harness.methods.vo.two_view import (
     _decompose,
     _polish,
     _skew,
+    _undecided,
     initialise_two_view,
 )
 
@@ -209,3 +210,20 @@ def test_the_start_is_the_same_to_the_bit_on_two_openblas_kernels(tmp_path):
         outputs.append(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                                       text=True, check=True).stdout)
     assert outputs[0] and outputs[0] == outputs[1]
+
+
+def test_a_direction_the_matches_do_not_decide_means_waiting():
+    """Two candidates 90 degrees apart in direction: on pure rotation (with noise) they fit
+    the matches equally, so the start must wait; with 10 cm of baseline the wrong one fits
+    clearly worse, so the best one may start (the campus's scale collapse began with a
+    candidate 90 degrees off whose median distance was 1.2 % lower than the right one's)."""
+    fx, fy, cx, cy = INTRINSICS
+    K = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1.0]])
+    config = TwoViewConfig()
+    for translation, undecided in ((0.0, True), (0.1, False)):
+        uv_i, uv_j, _, R, t = _problem(6.0, translation, seed=2)
+        uv_j = uv_j + np.random.default_rng(2).normal(scale=0.0625, size=uv_j.shape)
+        direction = t / np.linalg.norm(t) if translation else np.array([0.0, 0.0, 1.0])
+        sideways = np.cross(direction, [0.0, 1.0, 0.0])
+        sideways /= np.linalg.norm(sideways)
+        assert _undecided((R, direction), (R, sideways), uv_i, uv_j, K, config) is undecided, translation
