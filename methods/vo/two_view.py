@@ -199,6 +199,8 @@ def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: st
     """Minimise sum(rho((r / width)^2)) over ``x`` by Levenberg-Marquardt on iteratively
     reweighted residuals (``loss``: ``arctan`` or ``cauchy``), a fixed number of
     iterations, in elementwise numpy only (:func:`_polish`)."""
+    if loss not in ("arctan", "cauchy"):
+        raise ValueError(f"two_view.refine_loss: expected 'arctan' or 'cauchy', got {loss!r}")
 
     def cost(r: np.ndarray) -> float:
         z = (r / width) ** 2
@@ -353,8 +355,7 @@ def _triangulate_inv_depth(rays_i: np.ndarray, uv_j: np.ndarray, K: np.ndarray, 
     """Inverse depth along each ray of i (z = 1 normalised) that best explains its
     target in j, in closed form: with X_j = R ray rho^-1 + t, the target's two linear
     equations in (1, rho) are solved by least squares per point. NaN when ill-posed."""
-    x = (uv_j[:, 0] - K[0, 2]) / K[0, 0]
-    y = (uv_j[:, 1] - K[1, 2]) / K[1, 1]
+    x, y, _ = _rays(uv_j, K).T
     q = _apply(R, rays_i)  # R ray: X_j = q / rho + t  <=>  rho X_j = q + rho t
     # x = (q_x + rho t_x) / (q_z + rho t_z)  ->  rho (t_x - x t_z) = x q_z - q_x
     a1, b1 = t[0] - x * t[2], x * q[:, 2] - q[:, 0]

@@ -227,3 +227,10 @@ def test_a_direction_the_matches_do_not_decide_means_waiting():
         sideways = np.cross(direction, [0.0, 1.0, 0.0])
         sideways /= np.linalg.norm(sideways)
         assert _undecided((R, direction), (R, sideways), uv_i, uv_j, K, config) is undecided, translation
+
+
+def test_an_unknown_polish_kernel_is_a_clear_error():
+    uv_i, uv_j, _, _, _ = _problem(6.0, 0.1, seed=1)
+    with pytest.raises(ValueError, match="refine_loss.*'huber'"):
+        initialise_two_view(uv_i, uv_j, np.ones(len(uv_i)), INTRINSICS, np.ones(len(uv_i)),
+                            TwoViewConfig(min_parallax_px=0.3, refine_loss="huber"))
