@@ -1,6 +1,7 @@
 """``make bench-real``: rung 5 of the VO engine's ladder, DROID-VO on real frames.
 
-Runs DROID-VO (the classical DIS flow) and the blind constant_velocity baseline on every
+Runs DROID-VO with the classical DIS flow and with XFeat's matches (the one learned front
+end whose weights ship here) and the blind constant_velocity baseline on every
 real image sequence with ground truth in the shared data (read in place), each with its
 dataset YAML's preprocessing (configs/datasets/<key>.yaml: KITTI at 512x320, TUM-RGBD
 undistorted to 320x240) with every frame (stride 1) and the options a partial copy needs
@@ -34,7 +35,11 @@ SEQUENCES = (
     # rgb.txt lists the whole recording; the copy holds its first 30 images
     ("tum_rgbd", "real/tum_rgbd", "rgbd_dataset_freiburg1_rpy", {"stride": 1, "max_frames": 30}),
 )
-METHODS = (("droid_vo", {"flow": {"model": "dis"}}), ("constant_velocity", None))
+# (label in the table, method, conf; None: the method's config file)
+METHODS = (("DROID-VO (DIS)", "droid_vo", {"flow": {"model": "dis"}}),
+           ("DROID-VO (XFeat)", "droid_vo", {"flow": {"model": "xfeat"}}),
+           ("constant_velocity", "constant_velocity", None))
+BLIND = "constant_velocity"
 KITTI_RTE_GOAL_PCT = 2.0
 
 
@@ -56,7 +61,7 @@ class RealScore:
     fps: float | None
 
 
-def run_real(method: str, conf: dict | None, dataset: str, root: Path, sequence: str,
+def run_real(label: str, method: str, conf: dict | None, dataset: str, root: Path, sequence: str,
              options: dict) -> RealScore:
     dataset_options = load_dataset_config(dataset, options).options
     seq, estimate, timer, _ = run_estimate(method, rung_conf(method, conf, dataset, {}),
@@ -66,7 +71,7 @@ def run_real(method: str, conf: dict | None, dataset: str, root: Path, sequence:
     scale = umeyama(assoc.est.positions_m, assoc.ref.positions_m, with_scale=True).scale
     rpe = relative_error(assoc, delta=1, delta_unit="frames", scale=scale)
     fps = timer.summary("cpu")["fps"]
-    return RealScore(method, dataset, sequence, len(seq), seq.camera.width, seq.camera.height,
+    return RealScore(label, dataset, sequence, len(seq), seq.camera.width, seq.camera.height,
                      estimate.status.state, path, rte_m, rte_pct, drift, rpe.trans.rmse, rpe.rot.rmse, fps)
 
 
@@ -91,16 +96,18 @@ def render(scores: list[RealScore]) -> str:
     lines += ["", "## Goals", ""]
     by_key = {(s.method, s.dataset, s.sequence): s for s in scores}
     for dataset, _, sequence, _ in SEQUENCES:
-        droid, cv = by_key.get(("droid_vo", dataset, sequence)), by_key.get(("constant_velocity", dataset, sequence))
-        if droid is None or cv is None:
-            continue
-        verdict = "beats" if droid.status == "ok" and droid.rte_m < cv.rte_m else "does not beat"
-        line = (f"- {dataset}/{sequence}: DROID-VO {verdict} constant_velocity "
-                f"(RTE {droid.rte_m:.4f} vs {cv.rte_m:.4f} m)")
-        if dataset == "kitti":
-            met = "met" if droid.rte_pct < KITTI_RTE_GOAL_PCT else "not met"
-            line += f"; RTE {droid.rte_pct:.2f} % of the path, goal < {KITTI_RTE_GOAL_PCT} %: {met}"
-        lines.append(line)
+        cv = by_key.get((BLIND, dataset, sequence))
+        for label in [label for label, _, _ in METHODS if label != BLIND]:
+            droid = by_key.get((label, dataset, sequence))
+            if droid is None or cv is None:
+                continue
+            verdict = "beats" if droid.status == "ok" and droid.rte_m < cv.rte_m else "does not beat"
+            line = (f"- {dataset}/{sequence}: {label} {verdict} constant_velocity "
+                    f"(RTE {droid.rte_m:.4f} vs {cv.rte_m:.4f} m)")
+            if dataset == "kitti":
+                met = "met" if droid.rte_pct < KITTI_RTE_GOAL_PCT else "not met"
+                line += f"; RTE {droid.rte_pct:.2f} % of the path, goal < {KITTI_RTE_GOAL_PCT} %: {met}"
+            lines.append(line)
     return "\n".join(lines) + "\n"
 
 
@@ -117,8 +124,8 @@ def main() -> None:
         if not (root.is_dir()):
             print(f"skipping {dataset}/{sequence}: {root} not found")
             continue
-        for method, conf in METHODS:
-            s = run_real(method, conf, dataset, root, sequence, options)
+        for label, method, conf in METHODS:
+            s = run_real(label, method, conf, dataset, root, sequence, options)
             scores.append(s)
             print(f"{s.dataset}/{s.sequence:30s} {s.method:18s} {s.status:5s} RTE {s.rte_m:.4f} m = "
                   f"{s.rte_pct:6.2f} %  drift {s.scale_drift_pct:6.1f} %  RPE {s.rpe_trans_m:.4f} m "

@@ -101,6 +101,9 @@ class EngineConfig:
     # every frame at 8 px). 0: fixed pixels at every size.
     pixel_thresholds_width: int = 320
     two_view_init: bool = True  # the second keyframe's pose from the essential matrix
+    # Once the start has a baseline, the frames it waited through that the motion filter
+    # would have made keyframes join the initial graph (at most warmup_keyframes - 2)
+    promote_waited_frames: bool = True
     two_view: TwoViewConfig = field(default_factory=TwoViewConfig)
     ba: BAConfig = field(default_factory=BAConfig)
 
@@ -279,6 +282,8 @@ class VOEngine:
             kf.inv_depth = first_inv_depth
         self._add_keyframe(frame_index, grey, pose)
         self._optimise_new_keyframe()
+        if initial is not None and self.config.promote_waited_frames:
+            self._promote_waited_frames()
 
     def _track_against(self, kf: _Keyframe, frame_index: int, grey: np.ndarray,
                        start: torch.Tensor | None = None, after: _Keyframe | None = None,
@@ -519,6 +524,47 @@ class VOEngine:
         lo, hi = self.config.ba.min_inv_depth, self.config.ba.max_inv_depth
         second_pose = torch.as_tensor(init.cam_j_from_cam_i) @ first.cam_from_world
         return second_pose, torch.as_tensor(np.clip(rho0, lo, hi), dtype=torch.float64)
+
+    def _promote_waited_frames(self) -> None:
+        """After the start: frames held while it waited become keyframes between the two
+        it chose, as many as the motion filter would have made from the mean flow the
+        start induces (at most ``warmup_keyframes - 2``, evenly spaced), and the graph is
+        optimised again. The start's two views alone see a scene the camera may have
+        turned away from: on TUM fr1/rpy (a hand turning the camera) it waited 18 frames,
+        and the frames between were fitted against two keyframes whose common view was
+        a tenth of the image."""
+        first, second = self._window
+        scale = self.threshold_scale
+        mean_flow, _ = self._induced_mean_flow(first, second.cam_from_world,
+                                               torch.ones(self.grid_shape[0] * self.grid_shape[1], dtype=torch.float64))
+        waited = [held for held in self._held_frames if self.frame_refs[held.position][0] == first.frame_index]
+        count = min(int(mean_flow // (self.config.keyframe_min_flow_px * scale)),
+                    self.config.warmup_keyframes - 2, len(waited))
+        if count <= 0:
+            return
+        picks = [waited[round((k + 1) * (len(waited) + 1) / (count + 1)) - 1] for k in range(count)]
+        at_position = {}
+        for held in picks:
+            _, cam_from_first = self.frame_refs[held.position]
+            pose = torch.as_tensor(cam_from_first) @ first.cam_from_world
+            previous = self._propagated_inv_depth(first, pose)
+            rho0 = self.depth.initial_inv_depth(held.frame_index, held.grey, self.grid_shape, previous)
+            at_position[held.position] = _Keyframe(held.frame_index, held.grey, pose,
+                                                   torch.as_tensor(rho0, dtype=torch.float64))
+        self._window = [first, *at_position.values(), second]
+        self._n_keyframes += count
+        self._edges = {}  # measured again from the new neighbours
+        self._held_frames = [held for held in self._held_frames if held.position not in at_position]
+        # Each frame hangs from the nearest keyframe before it.
+        anchor = first
+        for position, (kf_index, cam_from_kf) in enumerate(self.frame_refs):
+            if position in at_position:
+                anchor = at_position[position]
+                self.frame_refs[position] = (anchor.frame_index, np.eye(4))
+            elif kf_index == first.frame_index and anchor is not first:
+                pose = torch.as_tensor(cam_from_kf) @ first.cam_from_world
+                self.frame_refs[position] = (anchor.frame_index, (pose @ se3_inverse(anchor.cam_from_world)).numpy())
+        self._optimise_new_keyframe()
 
     def _hold(self, frame_index: int, grey: np.ndarray, edge: _Edge) -> None:
         """Keep a non-keyframe's image to fit it again later (:attr:`_held_frames`), and,

@@ -9,15 +9,20 @@ def _score(method, dataset, sequence, rte_m, path_m=100.0, status="ok"):
 
 
 def test_goals_compare_with_the_blind_baseline_and_kittis_two_percent():
-    scores = [_score("droid_vo", "kitti", "00", 1.5), _score("constant_velocity", "kitti", "00", 9.0),
-              _score("droid_vo", "tum_rgbd", "rgbd_dataset_freiburg3_teddy", 0.3, 2.0),
+    scores = [_score("DROID-VO (DIS)", "kitti", "00", 1.5), _score("DROID-VO (XFeat)", "kitti", "00", 2.5),
+              _score("constant_velocity", "kitti", "00", 9.0),
+              _score("DROID-VO (DIS)", "tum_rgbd", "rgbd_dataset_freiburg3_teddy", 0.3, 2.0),
               _score("constant_velocity", "tum_rgbd", "rgbd_dataset_freiburg3_teddy", 0.2, 2.0)]
     goals = render(scores).split("## Goals")[1]
-    assert "kitti/00: DROID-VO beats constant_velocity (RTE 1.5000 vs 9.0000 m); RTE 1.50 % of the path, goal < 2.0 %: met" in goals
-    assert "teddy: DROID-VO does not beat constant_velocity" in goals
+    assert ("kitti/00: DROID-VO (DIS) beats constant_velocity (RTE 1.5000 vs 9.0000 m); "
+            "RTE 1.50 % of the path, goal < 2.0 %: met") in goals
+    assert "kitti/00: DROID-VO (XFeat) beats constant_velocity (RTE 2.5000 vs 9.0000 m); RTE 2.50 %" in goals
+    assert "goal < 2.0 %: not met" in goals
+    assert "teddy: DROID-VO (DIS) does not beat constant_velocity" in goals
+    assert "teddy: DROID-VO (XFeat)" not in goals  # no row, no verdict
 
 
 def test_a_lost_track_never_counts_as_beating_the_baseline():
-    scores = [_score("droid_vo", "kitti", "00", 0.1, status="lost"),
+    scores = [_score("DROID-VO (DIS)", "kitti", "00", 0.1, status="lost"),
               _score("constant_velocity", "kitti", "00", 9.0)]
-    assert "DROID-VO does not beat" in render(scores)
+    assert "DROID-VO (DIS) does not beat" in render(scores)

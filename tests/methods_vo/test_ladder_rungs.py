@@ -98,3 +98,23 @@ def test_converged_rounds_end_early_without_losing_exactness(ladder_suite):
     full = max(rounds["off"])
     assert (rounds["off"][1:] == full).all()  # the warm-up keyframe may run more
     assert rounds["on"].mean() < 0.8 * rounds["off"].mean()
+
+
+@pytest.mark.parametrize("promote", [True, False])
+def test_frames_the_start_waited_through_join_the_initial_graph(ladder_suite, promote):
+    """The desk's start waits 32 frames for a decided direction; with
+    ``promote_waited_frames`` the frames the motion filter would have made keyframes join
+    the graph between its two views (four, evenly spaced: the warm-up's six keyframes),
+    without it the window holds the two. Either way exact correspondences give the exact
+    trajectory, every waited frame included."""
+    from romeo_harness.bench.ladder import run_estimate, score
+
+    method, conf, rte_goal, drift_goal = RUNGS["oracle-exact"]
+    dataset, root, sequence = ladder_suite["tum_rgbd/rgbd_dataset_freiburg1_synth_desk"]
+    run_conf = rung_conf(method, conf, dataset, {"engine": {"promote_waited_frames": promote}})
+    seq, estimate, _, _ = run_estimate(method, run_conf, dataset, root, sequence, {"max_frames": 33})
+    keyframes = sorted(estimate.keyframe_depths)
+    assert keyframes[0] == 0 and keyframes[-1] == 32, keyframes
+    assert len(keyframes) == (6 if promote else 2), keyframes
+    _, _, rte_pct, _ = score(seq.gt, estimate.trajectory)
+    assert estimate.status.state == "ok" and rte_pct < rte_goal, (estimate.status, rte_pct)
