@@ -14,7 +14,6 @@ with the depth 5 % too large finds s near 0.95.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
