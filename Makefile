@@ -207,9 +207,9 @@ bench-metrics: $(STAMP)
 bench-vo: $(STAMP)
 	$(PY) -m romeo_harness.bench.vo --out reports/bench/vo.md
 
-# Rung 5 of the ladder: DROID-VO (DIS) beside constant_velocity on the real sequences with
-# ground truth under ../shared/data (KITTI 00 0-149, TUM fr3/teddy, TUM fr1/rpy):
-# reports/bench/real.md (~2 min).
+# Rung 5 of the ladder: DROID-VO (DIS and XFeat) beside constant_velocity on the real
+# sequences with ground truth under ../shared/data (KITTI 00 0-149, TUM fr3/teddy, TUM
+# fr1/rpy): reports/bench/real.md (~4 min).
 bench-real: $(STAMP)
 	$(PY) -m romeo_harness.bench.real --out reports/bench/real.md
 
