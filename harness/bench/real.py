@@ -1,7 +1,8 @@
 """``make bench-real``: rung 5 of the VO engine's ladder, DROID-VO on real frames.
 
 Runs DROID-VO with the classical DIS flow and with XFeat's matches (the one learned front
-end whose weights ship here) and the blind constant_velocity baseline on every
+end whose weights ship here), each as its configs/methods file sets it (the configurations
+the tables run under the same names), and the blind constant_velocity baseline on every
 real image sequence with ground truth in the shared data (read in place), each with its
 dataset YAML's preprocessing (configs/datasets/<key>.yaml: KITTI at 512x320, TUM-RGBD
 undistorted to 320x240) with every frame (stride 1) and the options a partial copy needs
@@ -20,13 +21,14 @@ import platform
 from dataclasses import dataclass
 from pathlib import Path
 
-from romeo_harness.bench.ladder import run_estimate, rung_conf, score
+from romeo_harness.bench.ladder import METHOD_CONFIGS, run_estimate, score
 from romeo_harness.core.alignment import umeyama
 from romeo_harness.core.association import associate
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.core.metrics import relative_error
 from romeo_harness.run.config_files import real_data_root
 from romeo_harness.run.dataset_config import load_dataset_config
+from romeo_harness.run.experiment import method_entry
 
 # (dataset key, folder under the shared data, sequence, options beyond the dataset YAML)
 SEQUENCES = (
@@ -35,10 +37,9 @@ SEQUENCES = (
     # rgb.txt lists the whole recording; the copy holds its first 30 images
     ("tum_rgbd", "real/tum_rgbd", "rgbd_dataset_freiburg1_rpy", {"stride": 1, "max_frames": 30}),
 )
-# (label in the table, method, conf; None: the method's config file)
-METHODS = (("DROID-VO (DIS)", "droid_vo", {"flow": {"model": "dis"}}),
-           ("DROID-VO (XFeat)", "droid_vo", {"flow": {"model": "xfeat"}}),
-           ("constant_velocity", "constant_velocity", None))
+# (label in the table, the configs/methods tag the tables run under that label)
+METHODS = (("DROID-VO (DIS)", "droid_vo"), ("DROID-VO (XFeat)", "droid_vo_xfeat"),
+           ("constant_velocity", "constant_velocity"))
 BLIND = "constant_velocity"
 KITTI_RTE_GOAL_PCT = 2.0
 
@@ -61,10 +62,11 @@ class RealScore:
     fps: float | None
 
 
-def run_real(label: str, method: str, conf: dict | None, dataset: str, root: Path, sequence: str,
-             options: dict) -> RealScore:
+def run_real(label: str, tag: str, dataset: str, root: Path, sequence: str, options: dict) -> RealScore:
+    """One configuration, as configs/methods/<tag>.yaml sets it on ``dataset``, on one sequence."""
     dataset_options = load_dataset_config(dataset, options).options
-    seq, estimate, timer, _ = run_estimate(method, rung_conf(method, conf, dataset, {}),
+    entry = method_entry(tag, [METHOD_CONFIGS])
+    seq, estimate, timer, _ = run_estimate(entry.method, entry.conf_for(dataset),
                                            dataset, root, sequence, dataset_options)
     path, rte_m, rte_pct, drift = score(seq.gt, estimate.trajectory)
     assoc = associate(ref=seq.gt, est=estimate.trajectory, max_dt_s=0.01, interpolate=True)
@@ -97,7 +99,7 @@ def render(scores: list[RealScore]) -> str:
     by_key = {(s.method, s.dataset, s.sequence): s for s in scores}
     for dataset, _, sequence, _ in SEQUENCES:
         cv = by_key.get((BLIND, dataset, sequence))
-        for label in [label for label, _, _ in METHODS if label != BLIND]:
+        for label in [label for label, _ in METHODS if label != BLIND]:
             droid = by_key.get((label, dataset, sequence))
             if droid is None or cv is None:
                 continue
@@ -124,8 +126,8 @@ def main() -> None:
         if not (root.is_dir()):
             print(f"skipping {dataset}/{sequence}: {root} not found")
             continue
-        for label, method, conf in METHODS:
-            s = run_real(label, method, conf, dataset, root, sequence, options)
+        for label, tag in METHODS:
+            s = run_real(label, tag, dataset, root, sequence, options)
             scores.append(s)
             print(f"{s.dataset}/{s.sequence:30s} {s.method:18s} {s.status:5s} RTE {s.rte_m:.4f} m = "
                   f"{s.rte_pct:6.2f} %  drift {s.scale_drift_pct:6.1f} %  RPE {s.rpe_trans_m:.4f} m "
