@@ -9,10 +9,16 @@ Layout (the ``path`` template, relative to ``root``; placeholders ``{dataset}``,
 ``status.json`` (optional): ``{"status": "ok" | "lost" | "failed", "lost_at_frame": k,
 "message": "..."}``. Without it, a file that stops before the last frame means tracking
 was lost at the first frame after its last pose.
+
+``root`` may name environment variables (``${DATA_ROOT}/estimates``), as dataset roots do,
+so one config serves every machine. ``sensor`` says what the method that made the file
+read ("mono", "stereo", "rgbd"): records carry it, so a table can tell a published RGB-D
+result from a monocular one.
 """
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -25,10 +31,12 @@ from romeo_harness.core.formats import read_kitti, read_trajectory
 from romeo_harness.core.sequence import Frame
 from romeo_harness.methods.base import (
     Estimate,
+    MethodFacts,
     RunStatus,
     SequenceInfo,
     VOMethod,
     coverage_status,
+    oracle_facts,
     poses_at_frames,
     read_status_file,
 )
@@ -52,6 +60,7 @@ class Precomputed(VOMethod):
         format: Literal["tum", "kitti", "euroc"] = "tum"
         max_dt_s: float = 0.01
         status_file: str = "status.json"  # beside the trajectory file
+        sensor: Literal["mono", "stereo", "rgbd"] = "mono"  # what the producing method read
 
     def start(self, camera: Camera, info: SequenceInfo) -> None:
         self._info = info
@@ -60,15 +69,23 @@ class Precomputed(VOMethod):
     def track(self, frame: Frame) -> None:
         self._stamps.append(frame.timestamp_s)
 
+    def declared_facts(self) -> MethodFacts:
+        return oracle_facts(sensor=self.conf.sensor)
+
     def trajectory_path(self) -> Path:
+        """``root`` (environment variables expanded) / ``path`` (placeholders filled)."""
         rel = self.conf.path.format(
             dataset=self._info.dataset, sequence=self._info.name, trial=self._info.trial
         )
-        return self.conf.root / rel
+        return Path(os.path.expandvars(str(self.conf.root))) / rel
 
     def finish(self) -> Estimate:
         path = self.trajectory_path()
         stamps = np.asarray(self._stamps, np.float64)
+        if "$" in str(path):
+            return Estimate(None, RunStatus.failed(
+                f"precomputed root {str(self.conf.root)!r} uses an environment variable that is "
+                "not set (e.g. DATA_ROOT=/path/to/estimates)"))
         if not path.is_file():
             return Estimate(None, RunStatus.failed(f"no precomputed trajectory at {path}"))
         try:

@@ -23,6 +23,7 @@ methods:
   romeo_vo_sensor: {display: RoMeO-VO, system: vo, note: the sensor depth prior (RGB-D depth images)}
   romeo_vo_sensor_always: {display: RoMeO-VO (always regularise), system: vo, note: the sensor depth prior with the depth term on for every keyframe}
   romeo_vo_sensor_paper_lambda: {display: RoMeO-VO (always regularise; paper's lambda 0.05), system: vo, note: the sensor depth prior weighted as the paper weights DPT's}
+  dvo_rgbd_published: {display: DVO (published estimate), system: vo, note: "dense RGB-D visual odometry (Kerl et al.), a released trajectory read from a file (fr1/rpy)"}
   romeo_vo_fast:
     display: RoMeO-VO-fast
     system: vo

@@ -136,6 +136,24 @@ def test_precomputed_short_file_is_lost_and_status_json_wins(tmp_path: Path, tin
     assert (est.status.state, est.status.message) == ("failed", "diverged")
 
 
+def test_precomputed_root_reads_the_environment_and_declares_its_sensor(
+        tmp_path: Path, tiny_sequence, monkeypatch: pytest.MonkeyPatch) -> None:
+    conf = {**_precomputed(tmp_path, tiny_sequence), "sensor": "rgbd"}
+    conf["root"] = "${ESTIMATES_ROOT}/pre"
+    monkeypatch.delenv("ESTIMATES_ROOT", raising=False)
+    est = _run("precomputed", conf, tiny_sequence)
+    assert est.status.state == "failed" and "${ESTIMATES_ROOT}/pre" in est.status.message
+    assert "not set" in est.status.message
+    monkeypatch.setenv("ESTIMATES_ROOT", str(tmp_path))
+    method = build_method("precomputed", conf)
+    est = run_method(method, tiny_sequence, SequenceInfo(tiny_sequence.dataset, tiny_sequence.name,
+                                                         len(tiny_sequence)), FrameTimer())
+    assert est.status.state == "ok"
+    assert method.declared_facts().sensor == "rgbd" and method.declared_facts().oracle == ()
+    with pytest.raises(ConfigError, match="sensor"):
+        build_method("precomputed", {**conf, "sensor": "lidar"})
+
+
 def test_poses_at_frames_marks_unmatched_frames_invalid(tiny_sequence) -> None:
     gt = tiny_sequence.gt
     every_other = gt.subset(np.arange(0, len(gt), 2))

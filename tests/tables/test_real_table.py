@@ -111,3 +111,21 @@ def test_the_teddy_goal_needs_metric_scale_and_a_lower_rte_than_droid_vo():
     failed = _row("romeo_vo_sensor", TEDDY_KEY, 0.008, 1.78, status="failed", plugin="romeo_vo", sensor=True)
     assert evaluate_goals([*droid, failed])[1].figures == "romeo_vo_sensor: failed"
     assert evaluate_goals(droid)[1].verdict == "not evaluated"
+
+
+def test_a_published_rgbd_trajectory_is_marked_and_shows_no_fps(tmp_path):
+    """A precomputed record declaring RGB-D input: its row says [RGB-D] and has no FPS (the
+    number would be the file's reading); its accuracy is scored like any other row's."""
+    data, store, sequence = tmp_path / "tum", tmp_path / "store", "rgbd_dataset_freiburg1_rpy"
+    write_tum_layout(data, sequence, n=20)
+    conf = {"root": str(data), "path": "{sequence}/groundtruth.txt", "sensor": "rgbd"}
+    record = store / RunKey("dvo_rgbd_published", "tum_rgbd", sequence, 0).relpath()
+    execute_job(single_job("precomputed", conf, "tum_rgbd", data, sequence, record,
+                           tag="dvo_rgbd_published", options={"stride": 1}))
+    out = tmp_path / "out"
+    assert romeo_harness.cli.main(["table", "real", "--records", str(store), "--out", str(out)]) == 0
+    [row] = list(csv.DictReader((out / "real.csv").open()))
+    assert row["status"] == "ok" and float(row["rte_m"]) < 1e-6 and row["fps"] == ""
+    md = (out / "real.md").read_text()
+    assert "| DVO (published estimate) [RGB-D] | ok |" in md
+    assert "- DVO (published estimate) [RGB-D]: an RGB-D method (colour and depth images in)" in md

@@ -76,6 +76,7 @@ class TableOptions:
 
 ORACLE_MARK = " [ORACLE]"
 SENSOR_MARK = " [SENSOR DEPTH]"
+RGBD_MARK = " [RGB-D]"
 
 
 def table_columns(spec: PaperTable) -> tuple[TableColumn, ...]:

@@ -29,13 +29,14 @@ import pandas as pd
 
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.files import atomic_write_text
-from romeo_harness.report.tables.layout import ORACLE_MARK, SENSOR_MARK
+from romeo_harness.report.tables.layout import ORACLE_MARK, RGBD_MARK, SENSOR_MARK
 from romeo_harness.report.tables.protocol import protocol_lines
 from romeo_harness.report.tables.published import load_methods, load_paper_table
 from romeo_harness.report.tables.records import (
     RecordsError,
     read_records,
     store_oracles,
+    store_rgbd_input,
     store_sensor_depth,
 )
 from romeo_harness.report.tables.render import LOST_TEXT, flatten_provenance, tex_escape
@@ -45,6 +46,7 @@ from romeo_harness.run.store import jsonable, summarize
 # The flow model is what tells the two DROID-VO rows apart here; the paper's tables keep
 # methods.yaml's "DROID-VO".
 DISPLAY = {"droid_vo": "DROID-VO (DIS)"}
+PRECOMPUTED = "precomputed"  # the plugin of a trajectory read from a file: no FPS of its own
 
 
 @dataclass(frozen=True)
@@ -94,6 +96,7 @@ class RealRow:
     oracle: bool = False
     sensor_depth: bool = False
     rpe_trans_unscaled_m: float = math.nan
+    rgbd: bool = False  # the method read colour and depth (not a depth prior: its input)
 
     @property
     def ok(self) -> bool:
@@ -201,6 +204,7 @@ def build_real_table(root: Path | str, methods: Sequence[str] | None = None,
     known = load_methods()
     records = read_records(root)
     oracles, sensor = store_oracles(records), store_sensor_depth(records)
+    rgbd = store_rgbd_input(records)
     tags = list(methods) if methods is not None else sorted(
         set(frame["method"]), key=lambda t: (list(known).index(t) if t in known else len(known), t))
     first = frame.groupby(["method", "dataset", "sequence"]).first()
@@ -225,15 +229,19 @@ def build_real_table(root: Path | str, methods: Sequence[str] | None = None,
                     "fps": s["fps"],
                 }
                 values = {k: (float(v) if ok or k == "path_m" else math.nan) for k, v in values.items()}
+                if f["plugin"] == PRECOMPUTED:
+                    values["fps"] = math.nan  # the file's reading, not the method's speed
                 display = (DISPLAY.get(tag) or (known[tag].display if tag in known else tag))
                 display += (ORACLE_MARK if tag in oracles else "") + (SENSOR_MARK if tag in sensor else "")
+                display += RGBD_MARK if tag in rgbd else ""
                 n = frames_of[(dataset, sequence)]
                 rows.append(RealRow(dataset, sequence, tag, display, str(f["plugin"]), str(s["status"]),
                                     None if pd.isna(n) else int(n), values, tag in oracles, tag in sensor,
-                                    float(s["rpe_trans_rmse_m"]) if ok else math.nan))
+                                    float(s["rpe_trans_rmse_m"]) if ok else math.nan, tag in rgbd))
     notes = [f"{c.label}: {c.meaning}." for c in COLUMNS]
     notes += [f"`{LOST_TEXT}`: the run lost track, failed or timed out (its status), or the "
-              "number is undefined (scale drift on a path too short for two fitted pieces)."]
+              "number is undefined (scale drift on a path too short for two fitted pieces; "
+              "the FPS of a trajectory read from a file)."]
     notes += [f"FPS measured on: {', '.join(sorted(set(frame['timed_on'])))} (the machine: "
               "provenance)."]
     notes += [f"{d}/{q} moves only {p:.3f} m over its frames: its RTE %, scale drift and "
@@ -242,6 +250,8 @@ def build_real_table(root: Path | str, methods: Sequence[str] | None = None,
               "real measurement, privileged input a monocular method does not have; not an ORACLE."
               for r in _first_of(rows, "sensor_depth")]
     notes += [f"{r.display}: {oracles[r.method]}, not a model." for r in _first_of(rows, "oracle")]
+    notes += [f"{r.display}: an RGB-D method (colour and depth images in), not a monocular one."
+              for r in _first_of(rows, "rgbd")]
     notes += problems
     return RealTable(name, "VO on real sequences with ground truth",
                      "One row per (sequence, method): RTE (Sim(3)-aligned ATE), scale drift, ATE "

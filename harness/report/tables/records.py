@@ -150,6 +150,12 @@ def store_sensor_depth(source: Path | str | Iterable[Any]) -> frozenset[str]:
                      if record.depth_prior is not None and record.depth_prior.name == "sensor")
 
 
+def store_rgbd_input(source: Path | str | Iterable[Any]) -> frozenset[str]:
+    """Methods whose records declare RGB-D input (``sensor: rgbd``, e.g. a published
+    RGB-D odometry read as a precomputed trajectory): not monocular; tables mark them."""
+    return frozenset(record.key.tag for record in read_records(source) if record.sensor == "rgbd")
+
+
 def store_attributes(source: Path | str | Iterable[Any], oracles: Mapping[str, str]) -> dict[str, dict[str, Any]]:
     """The ablation's attribute columns (mono depth, NAT, MVS) of each method, read from
     its first record (its declared depth prior and resolved config): what this harness
