@@ -1,4 +1,5 @@
-"""The Kinect depth the `sensor` prior reads is metric against the mocap ground truth.
+"""The Kinect depth the `sensor` prior reads is metric against the mocap ground truth, to
+about a percent.
 
 On real TUM fr3/teddy (real-sequences, 320x240 as configs/datasets/tum_rgbd.yaml makes it),
 each edge i -> i + 10 is measured by DIS refining the flow that the ground-truth poses and
@@ -6,10 +7,19 @@ frame i's depth image induce; then the depth scale s and a small rotation are fi
 those targets with the ground-truth translation fixed (the rotation absorbs the ground
 truth's per-frame jitter, up to a degree between frames). The parallax ties depth to
 translation, so s is how far the adapter's depth (scale factor 5000, the undistortion,
-the intrinsics) is from the mocap's metres. Measured on 47 edges (every third frame):
-median s 1.0008, the middle half 0.99-1.03. So a RoMeO-VO [SENSOR DEPTH] scale error of
-about 1 % on teddy (reports/real/real.md) is the engine's, not the sensor's. The same fit
-with the depth 5 % too large finds s near 0.95.
+the intrinsics) is from the mocap's metres. The same fit with the depth 5 % too large
+finds s near 0.95.
+
+Over every edge from frame 6 on (this module's ``_depth_scale``, 133 edges; frames 0-5
+start with a jerk the mocap lags) the median s is 1.0069 (bootstrap 95 %: 1.000-1.016),
+1.0106 at i -> i + 5 and 1.0093 at i -> i + 20 (1.006-1.011). An independent flow,
+pyramidal Lucas-Kanade with a forward-backward check, gives 1.0090 at i -> i + 10 and
+1.0146 at i -> i + 20 (1.0076 and 1.0090 on the native 640x480 frames: not the resize),
+and the same LK fit on the synthetic TUM office (exact depth)
+1.0008 (0.999-1.003); DIS's there is 0.9919 (0.988-0.994), its targets 0.8 % long. So the
+image motion and the mocap agree with a depth about 1 % larger than the Kinect's: the
+Sim(3) scale of 1.009 that RoMeO-VO [SENSOR DEPTH], always regularising, has on teddy
+(reports/real/real.md) is what its inputs say, not an error the engine adds.
 """
 
 from __future__ import annotations
