@@ -406,9 +406,7 @@ class VOEngine:
     # ------------------------------------------------------------------ keyframes
 
     def _add_keyframe(self, frame_index: int, grey: np.ndarray, cam_from_world: torch.Tensor) -> None:
-        previous = self._propagated_inv_depth(self._window[-1], cam_from_world) if self._window else None
-        rho0 = self.depth.initial_inv_depth(frame_index, grey, self.grid_shape, previous)
-        kf = _Keyframe(frame_index, grey, cam_from_world, torch.as_tensor(rho0, dtype=torch.float64))
+        kf = self._new_keyframe(frame_index, grey, cam_from_world, self._window[-1] if self._window else None)
         self._window.append(kf)
         self._n_keyframes += 1
         self.frame_refs.append((frame_index, np.eye(4)))
@@ -419,6 +417,14 @@ class VOEngine:
             if self.config.keep_keyframes:
                 self._archive.append(old)
             self._edges = {k: e for k, e in self._edges.items() if old.frame_index not in k}
+
+    def _new_keyframe(self, frame_index: int, grey: np.ndarray, cam_from_world: torch.Tensor,
+                      depth_from: _Keyframe | None) -> _Keyframe:
+        """A keyframe at ``cam_from_world``, its inverse depths from the depth source, which is
+        offered ``depth_from``'s depths carried into the new view (None: nothing to carry)."""
+        previous = None if depth_from is None else self._propagated_inv_depth(depth_from, cam_from_world)
+        rho0 = self.depth.initial_inv_depth(frame_index, grey, self.grid_shape, previous)
+        return _Keyframe(frame_index, grey, cam_from_world, torch.as_tensor(rho0, dtype=torch.float64))
 
     def _propagated_inv_depth(self, kf: _Keyframe, cam_from_world: torch.Tensor) -> np.ndarray:
         """Keyframe ``kf``'s depths carried into a new keyframe at ``cam_from_world``: each
@@ -547,10 +553,7 @@ class VOEngine:
         for held in picks:
             _, cam_from_first = self.frame_refs[held.position]
             pose = torch.as_tensor(cam_from_first) @ first.cam_from_world
-            previous = self._propagated_inv_depth(first, pose)
-            rho0 = self.depth.initial_inv_depth(held.frame_index, held.grey, self.grid_shape, previous)
-            at_position[held.position] = _Keyframe(held.frame_index, held.grey, pose,
-                                                   torch.as_tensor(rho0, dtype=torch.float64))
+            at_position[held.position] = self._new_keyframe(held.frame_index, held.grey, pose, first)
         self._window = [first, *at_position.values(), second]
         self._n_keyframes += count
         self._edges = {}  # measured again from the new neighbours
