@@ -32,7 +32,9 @@ def test_synthetic_suite_entries_keep_their_own_options(tmp_path: Path, tiny_sui
 
 def test_the_real_experiment_plans_each_method_where_it_can_run(tmp_path: Path, monkeypatch) -> None:
     """configs/experiments/real.yaml (make table-real): the sensor-depth RoMeO only on the
-    TUM-RGBD entries, EuRoC with its converted ground truth; planning reads no data."""
+    TUM-RGBD entries, DVO's released trajectory only on fr1/rpy (read from the shared data,
+    the root's variable expanded when it runs), EuRoC with its converted ground truth;
+    planning reads no data."""
     from romeo_harness.run.experiment import load_experiment
 
     monkeypatch.setenv("HARNESS_SHARED_DATA", str(tmp_path / "shared"))
@@ -46,6 +48,10 @@ def test_the_real_experiment_plans_each_method_where_it_can_run(tmp_path: Path, 
     tum = ["tum_rgbd/rgbd_dataset_freiburg3_teddy", "tum_rgbd/rgbd_dataset_freiburg1_rpy"]
     assert by_tag["romeo_vo_sensor"] == by_tag["romeo_vo_sensor_always"] == tum
     assert by_tag["romeo_vo_sensor_paper_lambda"] == tum
-    assert len(by_tag["droid_vo_xfeat"]) == len(by_tag["constant_velocity"]) == 4 and len(jobs) == 18
+    assert len(by_tag["droid_vo_xfeat"]) == len(by_tag["constant_velocity"]) == 4 and len(jobs) == 19
+    assert by_tag["dvo_rgbd_published"] == ["tum_rgbd/rgbd_dataset_freiburg1_rpy"]
+    dvo = next(j for j in jobs if j.key.tag == "dvo_rgbd_published")
+    assert (dvo.method, dvo.conf["sensor"]) == ("precomputed", "rgbd")
+    assert dvo.conf["root"] == "${HARNESS_SHARED_DATA}/real/tum_rgbd/estimates/jmstark_gpu_odometry"
     euroc = next(j for j in jobs if j.key.dataset == "euroc")
     assert euroc.dataset_options["groundtruth"] == "../estimates/evo_pr746/V101_gt.txt"
