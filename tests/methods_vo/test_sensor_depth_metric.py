@@ -11,14 +11,14 @@ the intrinsics) is from the mocap's metres. The same fit with the depth 5 % too 
 finds s near 0.95.
 
 Over every edge from frame 6 on (this module's ``_depth_scale``, 133 edges; frames 0-5
-start with a jerk the mocap lags) the median s is 1.0069 (bootstrap 95 %: 1.000-1.016),
-1.0106 at i -> i + 5 and 1.0093 at i -> i + 20 (1.006-1.011). An independent flow,
-pyramidal Lucas-Kanade with a forward-backward check, gives 1.0090 at i -> i + 10 and
-1.0146 at i -> i + 20 (1.0076 and 1.0090 on the native 640x480 frames: not the resize),
-and the same LK fit on the synthetic TUM office (exact depth)
-1.0008 (0.999-1.003); DIS's there is 0.9919 (0.988-0.994), its targets 0.8 % long. So the
-image motion and the mocap agree with a depth about 1 % larger than the Kinect's: the
-Sim(3) scale of 1.009 that RoMeO-VO [SENSOR DEPTH], always regularising, has on teddy
+start with a jerk the mocap lags) the median s is 1.0049 (bootstrap 95 %: 0.998-1.013),
+1.0074 at i -> i + 5 (1.001-1.014) and 1.0067 at i -> i + 20 (1.005-1.009). An
+independent flow, pyramidal Lucas-Kanade with a forward-backward check, gives 1.0090 at
+i -> i + 10 (1.003-1.019) and 1.0146 at i -> i + 20 (1.0076 and 1.0090 on the native
+640x480 frames: not the resize). On the synthetic TUM office (exact depth) the same fits
+give 0.9988 (DIS, 0.998-1.000) and 1.0008 (LK, 0.999-1.003). So the image motion and the
+mocap agree with a depth 0.5-1.5 % larger than the Kinect's: most of the Sim(3) scale of
+1.009 that RoMeO-VO [SENSOR DEPTH], always regularising, has on teddy
 (reports/real/real.md) is what its inputs say, not an error the engine adds.
 """
 
@@ -76,7 +76,12 @@ def _depth_scale(frame_i, frame_j, pose_i, pose_j, depth_gain: float, dis: DisFl
     centre = FACTOR // 2  # the fine pixel nearest the grid cell's centre, as the ORACLE reads it
     cell_depth = depth[centre::FACTOR, centre::FACTOR]
     usable = (confidence > 0.5) & (cell_depth > 0)
-    points = (rays[centre::FACTOR, centre::FACTOR] * cell_depth[..., None])[usable]
+    # The target is where the cell's centre, FACTOR (u + 0.5) - 0.5, goes: its ray, not the
+    # nearest pixel's half a pixel off (which biased s by -0.7 % on the synthetic office).
+    gv, gu = np.mgrid[0:h // FACTOR, 0:w // FACTOR].astype(np.float64)
+    cu, cv = FACTOR * (gu + 0.5) - 0.5, FACTOR * (gv + 0.5) - 0.5
+    centre_rays = np.stack([(cu - camera.cx) / camera.fx, (cv - camera.cy) / camera.fy, np.ones_like(cu)], -1)
+    points = (centre_rays * cell_depth[..., None])[usable]
     observed = ((target + 0.5) * FACTOR - 0.5)[usable]
 
     def residual(params: np.ndarray) -> np.ndarray:
