@@ -37,16 +37,10 @@ datasets:
 # romeo_vo_sensor (the paper's gate) and romeo_vo_sensor_always (the depth term on for
 # every keyframe; romeo_vo_sensor_paper_lambda: that with the paper's lambda for DPT) need
 # the dataset's depth images: only the TUM-RGBD entries have them.
-# dvo_rgbd_published: Kerl et al.'s dense RGB-D visual odometry (DVO, ICRA 2013; the CPU
-# reference implementation), the first 100 frames of fr1/rpy as released beside the shared
-# copy (real/tum_rgbd/estimates/jmstark_gpu_odometry/traj.txt.orig), one pose per colour
-# image stamped at its associated depth image (within 0.3 ms of the colour stamp, 9 and
-# 11 ms for two of the 30): read, not run, so its FPS says nothing.
+# dvo_rgbd_published (configs/methods/dvo_rgbd_published.yaml): DVO's released fr1/rpy
+# trajectory, read, not run.
 methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always,
-          romeo_vo_sensor_paper_lambda, constant_velocity,
-          {tag: dvo_rgbd_published, method: precomputed,
-           conf: {root: "${HARNESS_SHARED_DATA}/real/tum_rgbd/estimates/jmstark_gpu_odometry",
-                  path: traj.txt.orig, max_dt_s: 0.02, sensor: rgbd}}]
+          romeo_vo_sensor_paper_lambda, constant_velocity, dvo_rgbd_published]
 trials: 1
 timeout_s: 3600  # per job; the slowest, XFeat on KITTI at 512x320, takes a few minutes here
 alignment: [se3, sim3]

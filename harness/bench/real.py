@@ -10,7 +10,9 @@ undistorted to 320x240) with every frame (stride 1) and the options a partial co
 path), the scale drift (:func:`romeo_harness.bench.ladder.scale_drift`), the RPE between
 consecutive frames with the Sim(3) scale applied, and FPS over the method's own time.
 Sequences run one after another with the runner's torch threads, so the FPS column is
-this machine's speed. Writes reports/bench/real.md.
+this machine's speed. Where the shared data carries a published result for a sequence
+(DVO's RGB-D trajectory of fr1/rpy), it is scored beside them as a reference: read, not
+run, so without FPS. Writes reports/bench/real.md.
 """
 
 from __future__ import annotations
@@ -41,6 +43,10 @@ SEQUENCES = (
 METHODS = (("DROID-VO (DIS)", "droid_vo"), ("DROID-VO (XFeat)", "droid_vo_xfeat"),
            ("constant_velocity", "constant_velocity"))
 BLIND = "constant_velocity"
+# Published results read from the shared data: (dataset, sequence) -> (label, configs/methods tag)
+REFERENCES = {("tum_rgbd", "rgbd_dataset_freiburg1_rpy"):
+              (("DVO (published estimate) [RGB-D]", "dvo_rgbd_published"),)}
+READ_NOT_RUN = "precomputed"  # the plugin of a trajectory read from a file: no FPS of its own
 KITTI_RTE_GOAL_PCT = 2.0
 
 
@@ -72,7 +78,7 @@ def run_real(label: str, tag: str, dataset: str, root: Path, sequence: str, opti
     assoc = associate(ref=seq.gt, est=estimate.trajectory, max_dt_s=0.01, interpolate=True)
     scale = umeyama(assoc.est.positions_m, assoc.ref.positions_m, with_scale=True).scale
     rpe = relative_error(assoc, delta=1, delta_unit="frames", scale=scale)
-    fps = timer.summary("cpu")["fps"]
+    fps = None if entry.method == READ_NOT_RUN else timer.summary("cpu")["fps"]
     return RealScore(label, dataset, sequence, len(seq), seq.camera.width, seq.camera.height,
                      estimate.status.state, path, rte_m, rte_pct, drift, rpe.trans.rmse, rpe.rot.rmse, fps)
 
@@ -99,16 +105,18 @@ def render(scores: list[RealScore]) -> str:
     by_key = {(s.method, s.dataset, s.sequence): s for s in scores}
     for dataset, _, sequence, _ in SEQUENCES:
         cv = by_key.get((BLIND, dataset, sequence))
-        for label in [label for label, _ in METHODS if label != BLIND]:
-            droid = by_key.get((label, dataset, sequence))
-            if droid is None or cv is None:
+        compared = [label for label, _ in METHODS if label != BLIND]
+        compared += [label for label, _ in REFERENCES.get((dataset, sequence), ())]
+        for label in compared:
+            row = by_key.get((label, dataset, sequence))
+            if row is None or cv is None:
                 continue
-            verdict = "beats" if droid.status == "ok" and droid.rte_m < cv.rte_m else "does not beat"
+            verdict = "beats" if row.status == "ok" and row.rte_m < cv.rte_m else "does not beat"
             line = (f"- {dataset}/{sequence}: {label} {verdict} constant_velocity "
-                    f"(RTE {droid.rte_m:.4f} vs {cv.rte_m:.4f} m)")
+                    f"(RTE {row.rte_m:.4f} vs {cv.rte_m:.4f} m)")
             if dataset == "kitti":
-                met = "met" if droid.rte_pct < KITTI_RTE_GOAL_PCT else "not met"
-                line += f"; RTE {droid.rte_pct:.2f} % of the path, goal < {KITTI_RTE_GOAL_PCT} %: {met}"
+                met = "met" if row.rte_pct < KITTI_RTE_GOAL_PCT else "not met"
+                line += f"; RTE {row.rte_pct:.2f} % of the path, goal < {KITTI_RTE_GOAL_PCT} %: {met}"
             lines.append(line)
     return "\n".join(lines) + "\n"
 
@@ -120,14 +128,22 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("reports/bench/real.md"))
     args = parser.parse_args()
     data = args.data or real_data_root().parent
+    os.environ["HARNESS_SHARED_DATA"] = str(data)  # the references' configs read from there too
     scores = []
     for dataset, folder, sequence, options in SEQUENCES:
         root = data / folder
         if not (root.is_dir()):
             print(f"skipping {dataset}/{sequence}: {root} not found")
             continue
-        for label, tag in METHODS:
-            s = run_real(label, tag, dataset, root, sequence, options)
+        references = REFERENCES.get((dataset, sequence), ())
+        for label, tag in (*METHODS, *references):
+            try:
+                s = run_real(label, tag, dataset, root, sequence, options)
+            except RuntimeError as exc:  # a reference whose file is not in this copy of the data
+                if (label, tag) not in references:
+                    raise
+                print(f"skipping reference {label}: {exc}")
+                continue
             scores.append(s)
             print(f"{s.dataset}/{s.sequence:30s} {s.method:18s} {s.status:5s} RTE {s.rte_m:.4f} m = "
                   f"{s.rte_pct:6.2f} %  drift {s.scale_drift_pct:6.1f} %  RPE {s.rpe_trans_m:.4f} m "

@@ -26,3 +26,16 @@ def test_a_lost_track_never_counts_as_beating_the_baseline():
     scores = [_score("DROID-VO (DIS)", "kitti", "00", 0.1, status="lost"),
               _score("constant_velocity", "kitti", "00", 9.0)]
     assert "DROID-VO (DIS) does not beat" in render(scores)
+
+
+def test_a_published_reference_is_compared_with_the_baseline_and_shows_no_fps():
+    from romeo_harness.bench.real import REFERENCES
+
+    rpy = ("tum_rgbd", "rgbd_dataset_freiburg1_rpy")
+    [(label, _)] = REFERENCES[rpy]
+    read = RealScore(label, *rpy, 30, 320, 240, "ok", 0.09, 0.0061, 6.7, 1.0, 0.008, 0.57, None)
+    md = render([_score("constant_velocity", *rpy, 0.0047, 0.09), read])
+    row = next(line for line in md.splitlines() if f"| {label} |" in line)
+    assert row.endswith("| -- |")  # read, not run: no FPS
+    assert (f"rgbd_dataset_freiburg1_rpy: {label} does not beat constant_velocity "
+            "(RTE 0.0061 vs 0.0047 m)") in md.split("## Goals")[1]
