@@ -28,6 +28,7 @@ from romeo_harness.core.alignment import umeyama
 from romeo_harness.core.association import associate
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.core.metrics import relative_error
+from romeo_harness.report.tables.real_table import PRECOMPUTED
 from romeo_harness.run.config_files import real_data_root
 from romeo_harness.run.dataset_config import load_dataset_config
 from romeo_harness.run.experiment import method_entry
@@ -46,7 +47,6 @@ BLIND = "constant_velocity"
 # Published results read from the shared data: (dataset, sequence) -> (label, configs/methods tag)
 REFERENCES = {("tum_rgbd", "rgbd_dataset_freiburg1_rpy"):
               (("DVO (published estimate) [RGB-D]", "dvo_rgbd_published"),)}
-READ_NOT_RUN = "precomputed"  # the plugin of a trajectory read from a file: no FPS of its own
 KITTI_RTE_GOAL_PCT = 2.0
 
 
@@ -78,7 +78,7 @@ def run_real(label: str, tag: str, dataset: str, root: Path, sequence: str, opti
     assoc = associate(ref=seq.gt, est=estimate.trajectory, max_dt_s=0.01, interpolate=True)
     scale = umeyama(assoc.est.positions_m, assoc.ref.positions_m, with_scale=True).scale
     rpe = relative_error(assoc, delta=1, delta_unit="frames", scale=scale)
-    fps = None if entry.method == READ_NOT_RUN else timer.summary("cpu")["fps"]
+    fps = None if entry.method == PRECOMPUTED else timer.summary("cpu")["fps"]
     return RealScore(label, dataset, sequence, len(seq), seq.camera.width, seq.camera.height,
                      estimate.status.state, path, rte_m, rte_pct, drift, rpe.trans.rmse, rpe.rot.rmse, fps)
 
