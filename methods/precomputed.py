@@ -18,7 +18,6 @@ result from a monocular one.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -26,6 +25,7 @@ from typing import Literal
 import numpy as np
 
 from romeo_harness.core.camera import Camera
+from romeo_harness.core.config import ConfigError, expand_env_path
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.formats import read_kitti, read_trajectory
 from romeo_harness.core.sequence import Frame
@@ -73,19 +73,22 @@ class Precomputed(VOMethod):
         return oracle_facts(sensor=self.conf.sensor)
 
     def trajectory_path(self) -> Path:
-        """``root`` (environment variables expanded) / ``path`` (placeholders filled)."""
+        """``root`` (environment variables expanded) / ``path`` (placeholders filled).
+
+        Raises:
+            ConfigError: ``root`` uses an environment variable that is not set.
+        """
         rel = self.conf.path.format(
             dataset=self._info.dataset, sequence=self._info.name, trial=self._info.trial
         )
-        return Path(os.path.expandvars(str(self.conf.root))) / rel
+        return expand_env_path(self.conf.root, "precomputed root", "DATA_ROOT=/path/to/estimates") / rel
 
     def finish(self) -> Estimate:
-        path = self.trajectory_path()
         stamps = np.asarray(self._stamps, np.float64)
-        if "$" in str(path):
-            return Estimate(None, RunStatus.failed(
-                f"precomputed root {str(self.conf.root)!r} uses an environment variable that is "
-                "not set (e.g. DATA_ROOT=/path/to/estimates)"))
+        try:
+            path = self.trajectory_path()
+        except ConfigError as exc:
+            return Estimate(None, RunStatus.failed(str(exc)))
         if not path.is_file():
             return Estimate(None, RunStatus.failed(f"no precomputed trajectory at {path}"))
         try:

@@ -28,10 +28,10 @@ from romeo_harness.core.alignment import umeyama
 from romeo_harness.core.association import associate
 from romeo_harness.core.files import atomic_write_text
 from romeo_harness.core.metrics import relative_error
-from romeo_harness.report.tables.real_table import PRECOMPUTED
 from romeo_harness.run.config_files import real_data_root
 from romeo_harness.run.dataset_config import load_dataset_config
 from romeo_harness.run.experiment import method_entry
+from romeo_harness.run.plugins import PRECOMPUTED
 
 # (dataset key, folder under the shared data, sequence, options beyond the dataset YAML)
 SEQUENCES = (

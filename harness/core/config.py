@@ -14,6 +14,7 @@ import hashlib
 import importlib
 import importlib.util
 import json
+import os
 import sys
 import types
 import typing
@@ -32,6 +33,17 @@ REPO_ROOT = checkout_root() or package_dir().parent
 
 class ConfigError(HarnessError):
     """A config file or override is malformed, has unknown keys or wrong types."""
+
+
+def expand_env_path(value: Path | str, what: str, example: str) -> Path:
+    """``value`` with its environment variables expanded (``${DATA_ROOT}/kitti``), so one
+    config file serves every machine. Raises ConfigError naming ``what`` (and ``example``,
+    a setting that would do) when a variable it uses is not set."""
+    expanded = os.path.expandvars(str(value))
+    if "$" in expanded:
+        raise ConfigError(f"{what} {str(value)!r} uses an environment variable that is not set "
+                          f"(e.g. {example})")
+    return Path(expanded)
 
 
 def build_config(cls: type, data: Mapping[str, Any] | None, where: str = "config") -> Any:

@@ -10,13 +10,12 @@ an executor and returns the results.
 from __future__ import annotations
 
 import logging
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from romeo_harness.core.config import ConfigError, build_config
+from romeo_harness.core.config import ConfigError, build_config, expand_env_path
 from romeo_harness.core.errors import HarnessError
 from romeo_harness.core.evaluate import EvalSettings
 from romeo_harness.run.config_files import config_dirs, deep_merge, load_yaml, parse_dotlist
@@ -162,11 +161,7 @@ def dataset_roots(conf: ExperimentConfig) -> dict[str, Path]:
 def _expand_root(root: Path) -> Path:
     """A dataset root may name environment variables (``${DATA_ROOT}/kitti``), so one
     experiment file serves every machine."""
-    expanded = os.path.expandvars(str(root))
-    if "$" in expanded:
-        raise ConfigError(f"dataset root {str(root)!r} uses an environment variable that is not set "
-                          "(e.g. DATA_ROOT=/path/to/downloads)")
-    return Path(expanded)
+    return expand_env_path(root, "dataset root", "DATA_ROOT=/path/to/downloads")
 
 
 def _with_dataset_config(ds: DatasetEntry) -> DatasetEntry:

@@ -29,6 +29,9 @@ from romeo_harness.core.registry import Registry, RegistryError
 from romeo_harness.run.config_files import config_dirs, load_yaml
 
 METHOD_ENTRY_POINTS = "romeo_harness.methods"
+# The plugin that reads a trajectory computed elsewhere: its run times the file's reading,
+# not the method, so tables show no FPS for it.
+PRECOMPUTED = "precomputed"
 
 METHODS = Registry(
     "method",
@@ -38,7 +41,7 @@ METHODS = Registry(
         "romeo_vo": "romeo_harness.methods.romeo_vo:RomeoVO",
         "external": "romeo_harness.methods.external:External",
         "gt_noisy": "romeo_harness.methods.gt_noisy:GtNoisy",
-        "precomputed": "romeo_harness.methods.precomputed:Precomputed",
+        PRECOMPUTED: "romeo_harness.methods.precomputed:Precomputed",
     },
 )
 

@@ -40,13 +40,13 @@ from romeo_harness.report.tables.records import (
     store_sensor_depth,
 )
 from romeo_harness.report.tables.render import LOST_TEXT, flatten_provenance, tex_escape
+from romeo_harness.run.plugins import PRECOMPUTED
 from romeo_harness.run.record_files import check_name
 from romeo_harness.run.store import jsonable, summarize
 
 # The flow model is what tells the two DROID-VO rows apart here; the paper's tables keep
 # methods.yaml's "DROID-VO".
 DISPLAY = {"droid_vo": "DROID-VO (DIS)"}
-PRECOMPUTED = "precomputed"  # the plugin of a trajectory read from a file: no FPS of its own
 
 
 @dataclass(frozen=True)
