@@ -88,6 +88,14 @@ class XFeatFlowConfig:
     lk_levels: int = 1
     lk_max_shift_px: float = 2.0  # LK further than this from the match: unconfirmed
     lk_unconfirmed: str = "drop"  # drop | keep (at the correlation position)
+    # After the translation LK, an affine one from there (:func:`_affine_lk`). Off: on the
+    # bench suite (probes) it took EuRoC V9_01 from 0.0139 to 0.0031 m RTE (DIS 0.0039),
+    # ETH3D 0.0034 -> 0.0019 and kitti/91 0.55 -> 0.41, but the second 4Seasons recording
+    # 0.134 -> 0.235 m, and it more than halves the frame rate (EuRoC: 2.7 FPS against 6.1,
+    # two runs side by side).
+    lk_affine: bool = False
+    lk_affine_iterations: int = 10
+    lk_affine_window_px: int = 15
     refine_px: int = 4  # semidense: sub-pixel search radius around a coarse match (working px, 1 px steps)
     # Frames are upsampled by this factor before XFeat (trained on images of about 600 px;
     # at 320x240 a cell is 8 px, at 2x 4 px of the working image): shift tests on a TUM
@@ -346,6 +354,11 @@ class XFeatFlow(FlowModel):
             criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 20, 0.01))
         tracked = tracked[:, 0].astype(np.float64)
         agree = (status[:, 0] == 1) & np.isfinite(tracked).all(axis=1)
+        if self.config.lk_affine and agree.any():
+            pick = np.flatnonzero(agree)
+            refined, ok = _affine_lk(frame_i.grey_u8, frame_j.grey_u8, start[pick], tracked[pick],
+                                     self.config.lk_affine_window_px, self.config.lk_affine_iterations)
+            tracked[pick] = np.where(ok[:, None], refined, tracked[pick])
         agree &= np.linalg.norm(tracked - guess, axis=1) <= self.config.lk_max_shift_px
         if self.config.lk_unconfirmed == "keep":
             return cells, start, np.where(agree[:, None], tracked, guess), conf
@@ -581,3 +594,51 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     offset = step_px * torch.stack([bx.to(torch.float32) - radius_steps + sx,
                                     by.to(torch.float32) - radius_steps + sy], -1)
     return coarse.to(torch.float32) * XFEAT_CELL + offset, centre
+
+
+def _affine_lk(grey_i: np.ndarray, grey_j: np.ndarray, centres: np.ndarray, starts: np.ndarray,
+               size: int, iterations: int) -> tuple[np.ndarray, np.ndarray]:
+    """Affine Lucas-Kanade (Shi and Tomasi's affine KLT): per point, the shift d and the 2x2
+    map A with which j's patch at d + A u best matches i's patch at centre + u (u over a
+    size x size window, both patches zero-mean), from A = I, d = start. A shift alone cannot
+    follow a patch that a long edge scales, shears or turns. Solved inverse-compositionally
+    (Baker and Matthews): the template's gradients and Gauss-Newton matrix are computed
+    once, each iteration reads j once. Returns the positions d (n, 2) and whether each
+    ended finite with a well-conditioned map."""
+    n = len(centres)
+    img_i = torch.tensor(grey_i, dtype=torch.float32)[None, None] / 255.0
+    img_j = torch.tensor(grey_j, dtype=torch.float32)[None, None] / 255.0
+    h, w = grey_i.shape
+    half = (size - 1) / 2
+    axis = torch.linspace(-half, half, size)
+    uy, ux = torch.meshgrid(axis, axis, indexing="ij")
+    u = torch.stack([ux.reshape(-1), uy.reshape(-1)], -1)  # (S, 2)
+    scale = torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)])
+
+    def read(image, points):  # points (n, S, 2) pixels -> (n, S)
+        grid = (points * scale - 1.0)[None]
+        return F.grid_sample(image, grid, mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+
+    c = torch.tensor(centres, dtype=torch.float32)[:, None] + u[None]
+    template = read(img_i, c)
+    tx = 0.5 * (read(img_i, c + torch.tensor([1.0, 0.0])) - read(img_i, c - torch.tensor([1.0, 0.0])))
+    ty = 0.5 * (read(img_i, c + torch.tensor([0.0, 1.0])) - read(img_i, c - torch.tensor([0.0, 1.0])))
+    template = template - template.mean(1, keepdim=True)
+    steepest = torch.stack([tx, ty, tx * u[None, :, 0], tx * u[None, :, 1], ty * u[None, :, 0], ty * u[None, :, 1]], -1)
+    steepest = steepest - steepest.mean(1, keepdim=True)  # the zero-mean patch's derivative
+    hessian = steepest.transpose(1, 2) @ steepest + 1e-6 * torch.eye(6)
+    solve = torch.linalg.inv(hessian) @ steepest.transpose(1, 2)  # (n, 6, S)
+    d = torch.tensor(starts, dtype=torch.float32)
+    A = torch.eye(2).expand(n, 2, 2).clone()
+    eye = torch.eye(2)
+    for _ in range(iterations):
+        value = read(img_j, d[:, None] + torch.einsum("nab,sb->nsa", A, u))
+        error = (value - value.mean(1, keepdim=True)) - template
+        step = (solve @ error[..., None])[..., 0]  # (n, 6): the template's warp increment
+        inc = torch.linalg.inv(eye + step[:, 2:].reshape(n, 2, 2))
+        A_new = A @ inc
+        d = d - (A_new @ step[:, :2, None])[..., 0]
+        A = A_new
+    singular = torch.linalg.svdvals(A)
+    ok = torch.isfinite(d).all(1) & (singular[:, 1] > 0.5) & (singular[:, 0] < 2.0)
+    return d.double().numpy(), ok.numpy()

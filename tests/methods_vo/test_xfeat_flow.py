@@ -212,3 +212,35 @@ def test_a_frame_index_reused_for_another_image_is_recomputed(teddy_pair) -> Non
     swapped = model.predict_grid(grey_j, grey_i, still, (0, 1), 8)
     np.testing.assert_array_equal(first[0], again[0])
     assert not np.array_equal(first[0], swapped[0])
+
+
+def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
+    # A texture and its copy scaled by 12 % and turned by 4 degrees about the image centre
+    # (a long edge's patch), started 0.85 px off: the translation LK's answers at the patch
+    # centres have a median error of 0.23 px, the affine one's 0.013 px (measured when written).
+    import cv2
+
+    from romeo_harness.methods.vo.xfeat_flow import _affine_lk
+
+    rng = np.random.default_rng(3)
+    grey_i = cv2.GaussianBlur(rng.random((240, 320)).astype(np.float32), (0, 0), 1.5)
+    grey_i = (grey_i - grey_i.min()) / (grey_i.max() - grey_i.min())
+    angle, scale, shift = np.deg2rad(4.0), 1.12, np.array([2.3, -1.4])
+    M = scale * np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    centre = np.array([159.5, 119.5])
+    forward = np.hstack([M, (centre + shift - M @ centre)[:, None]])  # x_j = M x_i + b
+    u8_i = np.clip(grey_i * 255 + 0.5, 0, 255).astype(np.uint8)
+    u8_j = cv2.warpAffine(u8_i, forward, (320, 240), flags=cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+    ys, xs = np.mgrid[60:181:20, 80:241:20]
+    points = np.stack([xs.ravel(), ys.ravel()], 1).astype(np.float64)
+    truth = points @ M.T + forward[:, 2]
+    start = truth + 0.6
+    affine, ok = _affine_lk(u8_i, u8_j, points, start, 15, 10)
+    shifted, status, _ = cv2.calcOpticalFlowPyrLK(
+        u8_i, u8_j, points.astype(np.float32)[:, None], start.astype(np.float32)[:, None].copy(),
+        winSize=(15, 15), maxLevel=1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW)
+    affine_error = np.linalg.norm(affine - truth, axis=1)
+    shift_error = np.linalg.norm(shifted[:, 0] - truth, axis=1)[status[:, 0] == 1]
+    assert ok.all()
+    assert np.median(affine_error) < 0.05
+    assert np.median(shift_error) > 3 * np.median(affine_error)
