@@ -30,7 +30,8 @@ Two modes, ``flow.xfeat.mode``:
 
 Then (``refine: lk``, the default) each match is carried to its cell's centre c and refined
 there by pyramidal Lucas-Kanade on the two images, started at the match; one LK does not
-confirm within ``lk_max_shift_px`` is dropped. Without LK, a match p_i -> p_j becomes the
+confirm within ``lk_max_shift_px`` is dropped (``lk_affine``, off by default: an affine LK
+follows it, for patches that long edges scale and turn). Without LK, a match p_i -> p_j becomes the
 target of c as p_j + induced(c) - induced(p_i). Cells without an accepted match get zero
 confidence, not a guess. Confidence of a match: semi-dense, from ``confidence_floor`` at
 ``min_margin`` to 1 at ``full_margin`` of how far its peak similarity stands above the best
