@@ -30,8 +30,10 @@ Two modes, ``flow.xfeat.mode``:
 
 Then (``refine: lk``, the default) each match is carried to its cell's centre c and refined
 there by pyramidal Lucas-Kanade on the two images, started at the match; one LK does not
-confirm within ``lk_max_shift_px`` is dropped (``lk_affine``, off by default: an affine LK
-follows it, for patches that long edges scale and turn). Without LK, a match p_i -> p_j becomes the
+confirm within ``lk_max_shift_px`` is dropped. Then (``lk_affine``, on by default) an affine
+LK follows it, for patches that long edges scale and turn, and the correlation of its fitted
+patches scales the match's confidence: a wrong match that XFeat and LK agree on (a repeated
+or weak texture, a road seen close up) fits badly even with the patch's own warp. Without LK, a match p_i -> p_j becomes the
 target of c as p_j + induced(c) - induced(p_i). Cells without an accepted match get zero
 confidence, not a guess. Confidence of a match: semi-dense, from ``confidence_floor`` at
 ``min_margin`` to 1 at ``full_margin`` of how far its peak similarity stands above the best
@@ -89,14 +91,22 @@ class XFeatFlowConfig:
     lk_levels: int = 1
     lk_max_shift_px: float = 2.0  # LK further than this from the match: unconfirmed
     lk_unconfirmed: str = "drop"  # drop | keep (at the correlation position)
-    # After the translation LK, an affine one from there (:func:`_affine_lk`). Off: on the
-    # bench suite (probes) it took EuRoC V9_01 from 0.0139 to 0.0031 m RTE (DIS 0.0039),
-    # ETH3D 0.0034 -> 0.0019 and kitti/91 0.55 -> 0.41, but the second 4Seasons recording
-    # 0.134 -> 0.235 m, and it more than halves the frame rate (EuRoC: 2.7 FPS against 6.1,
-    # two runs side by side).
-    lk_affine: bool = False
+    # After the translation LK, an affine one from there (:func:`_affine_track`), whose final
+    # patch correlation (NCC) scales each match's confidence: 0 at lk_affine_min_ncc, 1 from
+    # lk_affine_full_ncc. Window lk_affine_window_px wide, sampled every lk_affine_stride px.
+    # In the engine on the bench suite's second 4Seasons recording (probe), 5.5 % of the
+    # confidence of edges 4 or more frames long sat on matches over 10 px off, most of them
+    # on the road close to the car; an NCC of 0.9 or more kept 15 % of them and 70 % of the
+    # matches within 1 px. With the affine fit's position alone (no NCC) that recording's
+    # RTE went from 0.134 to 0.235 m, with the ramp to 0.078 (DIS 0.090); the suite's RTE
+    # against DIS: reports/tables/vo_synthetic_bench.md. A 17 px window every 2nd pixel
+    # (3x faster) lost it: KITTI 0.56 -> 1.10 m, EuRoC 0.0031 -> 0.0050.
+    lk_affine: bool = True
     lk_affine_iterations: int = 10
     lk_affine_window_px: int = 15
+    lk_affine_stride: int = 1
+    lk_affine_min_ncc: float = 0.5
+    lk_affine_full_ncc: float = 0.9
     refine_px: int = 4  # semidense: sub-pixel search radius around a coarse match (working px, 1 px steps)
     # Frames are upsampled by this factor before XFeat (trained on images of about 600 px;
     # at 320x240 a cell is 8 px, at 2x 4 px of the working image): shift tests on a TUM
@@ -121,6 +131,10 @@ class XFeatFlowConfig:
         if self.refine not in ("lk", "none") or self.lk_unconfirmed not in ("drop", "keep"):
             raise ValueError(f"flow.xfeat: refine is lk|none and lk_unconfirmed drop|keep, got "
                              f"{self.refine!r} and {self.lk_unconfirmed!r}")
+        if self.lk_affine_stride < 1 or not -1.0 <= self.lk_affine_min_ncc < self.lk_affine_full_ncc <= 1.0:
+            raise ValueError(f"flow.xfeat: need lk_affine_stride >= 1 and -1 <= lk_affine_min_ncc < "
+                             f"lk_affine_full_ncc <= 1, got {self.lk_affine_stride}, "
+                             f"{self.lk_affine_min_ncc} and {self.lk_affine_full_ncc}")
         if not 0 <= self.min_margin < self.full_margin:
             raise ValueError(f"flow.xfeat: need 0 <= min_margin < full_margin, got "
                              f"{self.min_margin} and {self.full_margin}")
@@ -192,6 +206,7 @@ class _Frame:
     keypoint_descriptors: torch.Tensor | None  # sparse: (n, 64)
     gram: torch.Tensor | None = None  # semidense: (5, h, w) products of neighbouring cells, see _gram_maps
     grey_u8: np.ndarray | None = None  # refine lk: the working image as 8 bits, for OpenCV's LK
+    affine: "_AffineTemplates | None" = None  # lk_affine: this frame's side at every grid cell
 
 
 class XFeatFlow(FlowModel):
@@ -356,14 +371,31 @@ class XFeatFlow(FlowModel):
         tracked = tracked[:, 0].astype(np.float64)
         agree = (status[:, 0] == 1) & np.isfinite(tracked).all(axis=1)
         if self.config.lk_affine and agree.any():
-            pick = np.flatnonzero(agree)
-            refined, ok = _affine_lk(frame_i.grey_u8, frame_j.grey_u8, start[pick], tracked[pick],
-                                     self.config.lk_affine_window_px, self.config.lk_affine_iterations)
-            tracked[pick] = np.where(ok[:, None], refined, tracked[pick])
+            tracked, factor = self._refine_affine(frame_i, frame_j, centres, cells, tracked, agree)
+            agree &= factor > 0
+            conf = conf * factor
         agree &= np.linalg.norm(tracked - guess, axis=1) <= self.config.lk_max_shift_px
         if self.config.lk_unconfirmed == "keep":
             return cells, start, np.where(agree[:, None], tracked, guess), conf
         return cells[agree], start[agree], tracked[agree], conf[agree]
+
+    def _refine_affine(self, frame_i: _Frame, frame_j: _Frame, centres, cells, tracked, tracking):
+        """The affine LK (:func:`_affine_track`) from the translation LK's answers where that
+        tracked (``tracking``), and each match's confidence factor from how well the fitted
+        patches correlate: 0 at ``lk_affine_min_ncc`` or below and where the fit failed,
+        rising linearly to 1 at ``lk_affine_full_ncc``. Returns (positions, factors)."""
+        c = self.config
+        if frame_i.affine is None:
+            frame_i.affine = _affine_templates(frame_i.grey_u8, centres, c.lk_affine_window_px, c.lk_affine_stride)
+        pick = np.flatnonzero(tracking)
+        refined, ok, ncc = _affine_track(frame_i.affine[cells[pick]], frame_j.grey_u8, tracked[pick],
+                                         c.lk_affine_iterations)
+        tracked = tracked.copy()
+        tracked[pick] = np.where(ok[:, None], refined, tracked[pick])
+        factor = np.zeros(len(cells))
+        ramp = np.clip((ncc - c.lk_affine_min_ncc) / (c.lk_affine_full_ncc - c.lk_affine_min_ncc), 0.0, 1.0)
+        factor[pick] = np.where(ok, ramp, 0.0)
+        return tracked, factor
 
     def _window_cells(self, anchors_j_px: np.ndarray, h: int, w: int,
                       seeded: bool | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -597,49 +629,97 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     return coarse.to(torch.float32) * XFEAT_CELL + offset, centre
 
 
-def _affine_lk(grey_i: np.ndarray, grey_j: np.ndarray, centres: np.ndarray, starts: np.ndarray,
-               size: int, iterations: int) -> tuple[np.ndarray, np.ndarray]:
-    """Affine Lucas-Kanade (Shi and Tomasi's affine KLT): per point, the shift d and the 2x2
-    map A with which j's patch at d + A u best matches i's patch at centre + u (u over a
-    size x size window, both patches zero-mean), from A = I, d = start. A shift alone cannot
-    follow a patch that a long edge scales, shears or turns. Solved inverse-compositionally
-    (Baker and Matthews): the template's gradients and Gauss-Newton matrix are computed
-    once, each iteration reads j once. Returns the positions d (n, 2) and whether each
-    ended finite with a well-conditioned map."""
-    n = len(centres)
-    img_i = torch.tensor(grey_i, dtype=torch.float32)[None, None] / 255.0
-    img_j = torch.tensor(grey_j, dtype=torch.float32)[None, None] / 255.0
-    h, w = grey_i.shape
+@dataclass
+class _AffineTemplates:
+    """Frame i's side of the affine LK at a set of points: the zero-mean patches and the
+    inverse-compositional Gauss-Newton solves. They depend on frame i alone, so a frame's
+    are computed once for every grid cell and shared by all its edges and re-measurements."""
+
+    template: torch.Tensor  # (n, S) zero-mean patches of i
+    solve: torch.Tensor  # (n, 6, S) (J^T J)^-1 J^T of the zero-mean patch's warp derivative
+    offsets: torch.Tensor  # (S, 2) window pixel offsets u
+
+    def __getitem__(self, index) -> "_AffineTemplates":
+        return _AffineTemplates(self.template[index], self.solve[index], self.offsets)
+
+
+def _read_patches(image: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+    """Bilinear samples of a (1, 1, H, W) image at (n, S, 2) pixel positions (x, y): (n, S)."""
+    h, w = image.shape[-2:]
+    grid = points * torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)]) - 1.0
+    return F.grid_sample(image, grid[None], mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+
+
+def _unit_image(grey_u8: np.ndarray) -> torch.Tensor:
+    return torch.tensor(grey_u8, dtype=torch.float32)[None, None] / 255.0
+
+
+def _affine_templates(grey_i: np.ndarray, centres: np.ndarray, size: int, stride: int = 1) -> _AffineTemplates:
+    """:class:`_AffineTemplates` of ``size`` x ``size`` windows at ``centres`` (n, 2) of i,
+    sampled every ``stride`` pixels."""
+    img_i = _unit_image(grey_i)
     half = (size - 1) / 2
-    axis = torch.linspace(-half, half, size)
+    axis = torch.arange(-half, half + 1e-6, stride, dtype=torch.float32)
     uy, ux = torch.meshgrid(axis, axis, indexing="ij")
     u = torch.stack([ux.reshape(-1), uy.reshape(-1)], -1)  # (S, 2)
-    scale = torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)])
-
-    def read(image, points):  # points (n, S, 2) pixels -> (n, S)
-        grid = (points * scale - 1.0)[None]
-        return F.grid_sample(image, grid, mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
-
     c = torch.tensor(centres, dtype=torch.float32)[:, None] + u[None]
-    template = read(img_i, c)
-    tx = 0.5 * (read(img_i, c + torch.tensor([1.0, 0.0])) - read(img_i, c - torch.tensor([1.0, 0.0])))
-    ty = 0.5 * (read(img_i, c + torch.tensor([0.0, 1.0])) - read(img_i, c - torch.tensor([0.0, 1.0])))
+    dx, dy = torch.tensor([1.0, 0.0]), torch.tensor([0.0, 1.0])
+    tx = 0.5 * (_read_patches(img_i, c + dx) - _read_patches(img_i, c - dx))
+    ty = 0.5 * (_read_patches(img_i, c + dy) - _read_patches(img_i, c - dy))
+    template = _read_patches(img_i, c)
     template = template - template.mean(1, keepdim=True)
     steepest = torch.stack([tx, ty, tx * u[None, :, 0], tx * u[None, :, 1], ty * u[None, :, 0], ty * u[None, :, 1]], -1)
     steepest = steepest - steepest.mean(1, keepdim=True)  # the zero-mean patch's derivative
     hessian = steepest.transpose(1, 2) @ steepest + 1e-6 * torch.eye(6)
-    solve = torch.linalg.inv(hessian) @ steepest.transpose(1, 2)  # (n, 6, S)
+    return _AffineTemplates(template, torch.linalg.inv(hessian) @ steepest.transpose(1, 2), u)
+
+
+def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.ndarray, iterations: int,
+                  converged_px: float = 0.01) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Affine Lucas-Kanade (Shi and Tomasi's affine KLT): per point, the shift d and the 2x2
+    map A with which j's patch at d + A u best matches i's patch at centre + u (both patches
+    zero-mean), from A = I, d = start. A shift alone cannot follow a patch that a long edge
+    scales, shears or turns. Solved inverse-compositionally (Baker and Matthews): i's side
+    is fixed (:func:`_affine_templates`), each iteration reads j once, and a point stops
+    once its step moves every window pixel by under ``converged_px``. Returns the positions
+    d (n, 2), whether each ended finite with a well-conditioned map, and the zero-mean
+    normalised correlation of the two patches at the end (Shi and Tomasi's test of a
+    track: the dissimilarity left after the affine fit; 1 for a perfect fit)."""
+    img_j = _unit_image(grey_j)
+    u, template, solve = templates.offsets, templates.template, templates.solve
+    half = float(u[:, 0].max())
+    n = len(starts)
+
+    def patch_j(d, A):  # zero-mean patch of j under the warp
+        value = _read_patches(img_j, d[:, None] + torch.einsum("nab,sb->nsa", A, u))
+        return value - value.mean(1, keepdim=True)
+
     d = torch.tensor(starts, dtype=torch.float32)
     A = torch.eye(2).expand(n, 2, 2).clone()
     eye = torch.eye(2)
+    active = torch.arange(n)  # the points still iterating, and their rows of i's side
     for _ in range(iterations):
-        value = read(img_j, d[:, None] + torch.einsum("nab,sb->nsa", A, u))
-        error = (value - value.mean(1, keepdim=True)) - template
-        step = (solve @ error[..., None])[..., 0]  # (n, 6): the template's warp increment
-        inc = torch.linalg.inv(eye + step[:, 2:].reshape(n, 2, 2))
-        A_new = A @ inc
-        d = d - (A_new @ step[:, :2, None])[..., 0]
-        A = A_new
+        if not len(active):
+            break
+        d_a, A_a = d[active], A[active]
+        error = patch_j(d_a, A_a) - template
+        step = torch.einsum("nks,ns->nk", solve, error)  # (m, 6): the template's warp increment
+        A_a = A_a @ torch.linalg.inv(eye + step[:, 2:].reshape(-1, 2, 2))
+        d[active] = d_a - (A_a @ step[:, :2, None])[..., 0]
+        A[active] = A_a
+        moved = step[:, :2].norm(dim=1) + half * step[:, 2:].abs().sum(1)  # bounds a window pixel's move
+        still = ~(moved < converged_px)  # NaN keeps iterating, and ends not ok
+        if not still.all():
+            active, template, solve = active[still], template[still], solve[still]
+    final = patch_j(d, A)
+    template = templates.template
+    ncc = (final * template).sum(1) / (final.norm(dim=1) * template.norm(dim=1)).clamp_min(1e-12)
     singular = torch.linalg.svdvals(A)
     ok = torch.isfinite(d).all(1) & (singular[:, 1] > 0.5) & (singular[:, 0] < 2.0)
-    return d.double().numpy(), ok.numpy()
+    return d.double().numpy(), ok.numpy(), ncc.double().numpy()
+
+
+def _affine_lk(grey_i: np.ndarray, grey_j: np.ndarray, centres: np.ndarray, starts: np.ndarray,
+               size: int, iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_affine_track` from i's patches at ``centres``, on one pair of images."""
+    return _affine_track(_affine_templates(grey_i, centres, size), grey_j, starts, iterations)

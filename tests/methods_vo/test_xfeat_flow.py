@@ -59,14 +59,15 @@ def _errors(model, pair):
 
 
 def test_semidense_matches_the_induced_flow_of_ground_truth(teddy_pair) -> None:
-    # Measured here (the defaults: 2x, seeded, margins 0.05 / 0.25, LK): median 1.52 px over
-    # 42 % of the visible cells, 0.7 % of them more than 8 px (a wrong cell) off. Without
+    # Measured here (the defaults: 2x, seeded, margins 0.05 / 0.25, LK and the affine LK's
+    # correlation test): median 1.59 px over 34 % of the visible cells, 0.3 % of them more
+    # than 8 px (a wrong cell) off; without the affine LK 1.54 px over 42 %, 0.7 %. Without
     # the margin test every mutual match counts: 2.58 px over 89 %, 11.9 % wrong (without
     # LK). The reference itself is off by about a pixel (mocap and Kinect, 1.2 deg median
     # rotation error over 5 frames, PROVENANCE.md). DIS, seeded the same way, has a median
     # of 1.3 px over pairs of this sequence, on 29 %.
     errors, coverage, target, conf = _errors(XFeatFlow(), teddy_pair)
-    assert coverage > 0.35
+    assert coverage > 0.28
     assert np.median(errors) < 2.0
     assert np.mean(errors > 8) < 0.05
     assert conf.min() == 0.0 and conf.max() <= 1.0  # a cell without a match has zero weight
@@ -100,9 +101,9 @@ def test_lucas_kanade_refines_a_known_sub_pixel_shift(teddy_pair) -> None:
 
 
 def test_sparse_and_lighterglue_modes_match_too(teddy_pair) -> None:
-    # Measured here: sparse MNN median 1.93 px on 45 % of the cells, LighterGlue (unseeded,
-    # 1x) 2.15 px on 16 %.
-    for config, least in ((XFeatFlowConfig(mode="sparse"), 0.3),
+    # Measured here: sparse MNN median 1.69 px on 25 % of the cells (31 % without the affine
+    # LK's correlation test), LighterGlue (unseeded, 1x) 1.55 px on 17 % (21 %).
+    for config, least in ((XFeatFlowConfig(mode="sparse"), 0.2),
                           (XFeatFlowConfig(mode="sparse", matcher="lighterglue", seeded=False, upsample=1), 0.1)):
         errors, coverage, _, _ = _errors(XFeatFlow(config), teddy_pair)
         assert coverage > least, config
@@ -235,7 +236,7 @@ def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
     points = np.stack([xs.ravel(), ys.ravel()], 1).astype(np.float64)
     truth = points @ M.T + forward[:, 2]
     start = truth + 0.6
-    affine, ok = _affine_lk(u8_i, u8_j, points, start, 15, 10)
+    affine, ok, _ = _affine_lk(u8_i, u8_j, points, start, 15, 10)
     shifted, status, _ = cv2.calcOpticalFlowPyrLK(
         u8_i, u8_j, points.astype(np.float32)[:, None], start.astype(np.float32)[:, None].copy(),
         winSize=(15, 15), maxLevel=1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW)
@@ -244,3 +245,44 @@ def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
     assert ok.all()
     assert np.median(affine_error) < 0.05
     assert np.median(shift_error) > 3 * np.median(affine_error)
+
+
+def test_the_affine_fit_correlation_takes_the_weight_off_a_wrong_match() -> None:
+    """Frame j is frame i scaled by 6 %, except for a block where its texture is another
+    one: cells tracked into that block (a match XFeat and LK might agree on) fit badly even
+    under their own affine warp, and lose their confidence; the others fit and keep it.
+    Measured when written: mean factor 0.03 over the 63 cells of the block (largest 0.62),
+    factor 1 on 92 % of the others (those whose window overlaps the block lose it too),
+    their positions 0.011 px (median) from the truth."""
+    from types import SimpleNamespace
+
+    import cv2
+
+    from romeo_harness.methods.vo.flow import grid_centres
+
+    rng = np.random.default_rng(5)
+
+    def texture():
+        grey = cv2.GaussianBlur(rng.random((240, 320)).astype(np.float32), (0, 0), 1.5)
+        return np.clip((grey - grey.min()) / (grey.max() - grey.min()) * 255 + 0.5, 0, 255).astype(np.uint8)
+
+    u8_i, other = texture(), texture()
+    centre = np.array([159.5, 119.5])
+    forward = np.hstack([1.06 * np.eye(2), (centre - 1.06 * centre)[:, None]])
+    u8_j = cv2.warpAffine(u8_i, forward, (320, 240), flags=cv2.INTER_CUBIC, borderMode=cv2.BORDER_REFLECT)
+    u8_j[100:180, 200:300] = other[100:180, 200:300]
+    centres = grid_centres(30, 40, 8).reshape(-1, 2)
+    truth = centres @ forward[:, :2].T + forward[:, 2]
+    inside = (truth > 8).all(1) & (truth[:, 0] < 311) & (truth[:, 1] < 231)
+    cells = np.flatnonzero(inside)
+    wrong = ((truth[cells, 0] > 212) & (truth[cells, 0] < 288) & (truth[cells, 1] > 112) & (truth[cells, 1] < 168))
+    frame = SimpleNamespace(grey_u8=u8_i, affine=None)
+    model = SimpleNamespace(config=XFeatFlowConfig())
+    tracked, factor = XFeatFlow._refine_affine(model, frame, SimpleNamespace(grey_u8=u8_j), centres, cells,
+                                               truth[cells] + 0.3, np.ones(len(cells), bool))
+    assert wrong.sum() > 20
+    assert factor[wrong].mean() < 0.1
+    assert (factor[~wrong] == 1).mean() > 0.85
+    right = ~wrong & (factor > 0)
+    assert np.median(np.linalg.norm(tracked[right] - truth[cells][right], axis=1)) < 0.05
+    assert frame.affine is not None  # i's side is kept on the frame for its next edge
