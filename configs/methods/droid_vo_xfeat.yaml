@@ -6,6 +6,8 @@ method: droid_vo
 conf:
   flow:
     model: xfeat
+    xfeat:
+      lk_affine: true  # see the end of this file
   # A matcher's kept cells are fewer than DIS's filled ones, but each is a tested match: the
   # engine calls an edge lost below 2 % of its cells (DIS: 5 %); 2 % of 512x320 is 51 cells.
   # XFeat's coverage falls as the views part (forward motion, large flow): a frame whose
@@ -21,3 +23,8 @@ conf:
     keyframe_below_coverage: 0.3
     two_view:
       min_parallax_px: 0.3
+  # The affine LK after the translation one (methods/vo/xfeat_flow.py, `lk_affine`): a long
+  # edge scales and turns a patch, which a shift cannot follow, and the correlation of the
+  # fitted patches takes the weight off wrong matches that XFeat and the shift LK agree on.
+  # On the bench suite it turned XFeat's dataset cells from worse than DIS's indoors to
+  # better on five of six (reports/tables/vo_synthetic_bench.md; README, "XFeat flow").

@@ -30,7 +30,7 @@ Two modes, ``flow.xfeat.mode``:
 
 Then (``refine: lk``, the default) each match is carried to its cell's centre c and refined
 there by pyramidal Lucas-Kanade on the two images, started at the match; one LK does not
-confirm within ``lk_max_shift_px`` is dropped. Then (``lk_affine``, on by default) an affine
+confirm within ``lk_max_shift_px`` is dropped. Then (``lk_affine``; the XFeat presets) an affine
 LK follows it, for patches that long edges scale and turn, and the correlation of its fitted
 patches scales the match's confidence: a wrong match that XFeat and LK agree on (a repeated
 or weak texture, a road seen close up) fits badly even with the patch's own warp. Without LK, a match p_i -> p_j becomes the
@@ -67,6 +67,13 @@ XFEAT_CELL = 8  # XFeat's descriptor grid: one 64-d descriptor per 8 x 8 pixels
 PAD_MULTIPLE = 32  # the network's input sides must be multiples of 32
 MODES = ("semidense", "sparse")
 MATCHERS = ("mnn", "lighterglue")
+# lk_affine: a match's confidence is scaled by the zero-mean NCC of its two patches after
+# the affine fit, 0 at AFFINE_MIN_NCC or below, rising linearly to 1 at AFFINE_FULL_NCC. In
+# the engine on the bench suite's second 4Seasons recording (probe), 5.5 % of the weight of
+# edges 4 or more frames long sat on matches over 10 px off, most on the road close to the
+# car; an NCC of 0.9 or more kept 15 % of them and 70 % of the matches within 1 px.
+AFFINE_MIN_NCC = 0.5
+AFFINE_FULL_NCC = 0.9
 
 
 @dataclass(frozen=True)
@@ -91,22 +98,12 @@ class XFeatFlowConfig:
     lk_levels: int = 1
     lk_max_shift_px: float = 2.0  # LK further than this from the match: unconfirmed
     lk_unconfirmed: str = "drop"  # drop | keep (at the correlation position)
-    # After the translation LK, an affine one from there (:func:`_affine_track`), whose final
-    # patch correlation (NCC) scales each match's confidence: 0 at lk_affine_min_ncc, 1 from
-    # lk_affine_full_ncc. Window lk_affine_window_px wide, sampled every lk_affine_stride px.
-    # In the engine on the bench suite's second 4Seasons recording (probe), 5.5 % of the
-    # confidence of edges 4 or more frames long sat on matches over 10 px off, most of them
-    # on the road close to the car; an NCC of 0.9 or more kept 15 % of them and 70 % of the
-    # matches within 1 px. With the affine fit's position alone (no NCC) that recording's
-    # RTE went from 0.134 to 0.235 m, with the ramp to 0.078 (DIS 0.090); the suite's RTE
-    # against DIS: reports/tables/vo_synthetic_bench.md. A 17 px window every 2nd pixel
-    # (3x faster) lost it: KITTI 0.56 -> 1.10 m, EuRoC 0.0031 -> 0.0050.
-    lk_affine: bool = True
+    # After the translation LK, an affine one from there (:func:`_affine_track`), whose
+    # fitted patches' correlation scales each match's confidence (AFFINE_MIN_NCC,
+    # AFFINE_FULL_NCC). Off here; the DROID-VO (XFeat) preset turns it on (its config says why).
+    lk_affine: bool = False
     lk_affine_iterations: int = 10
     lk_affine_window_px: int = 15
-    lk_affine_stride: int = 1
-    lk_affine_min_ncc: float = 0.5
-    lk_affine_full_ncc: float = 0.9
     refine_px: int = 4  # semidense: sub-pixel search radius around a coarse match (working px, 1 px steps)
     # Frames are upsampled by this factor before XFeat (trained on images of about 600 px;
     # at 320x240 a cell is 8 px, at 2x 4 px of the working image): shift tests on a TUM
@@ -131,10 +128,6 @@ class XFeatFlowConfig:
         if self.refine not in ("lk", "none") or self.lk_unconfirmed not in ("drop", "keep"):
             raise ValueError(f"flow.xfeat: refine is lk|none and lk_unconfirmed drop|keep, got "
                              f"{self.refine!r} and {self.lk_unconfirmed!r}")
-        if self.lk_affine_stride < 1 or not -1.0 <= self.lk_affine_min_ncc < self.lk_affine_full_ncc <= 1.0:
-            raise ValueError(f"flow.xfeat: need lk_affine_stride >= 1 and -1 <= lk_affine_min_ncc < "
-                             f"lk_affine_full_ncc <= 1, got {self.lk_affine_stride}, "
-                             f"{self.lk_affine_min_ncc} and {self.lk_affine_full_ncc}")
         if not 0 <= self.min_margin < self.full_margin:
             raise ValueError(f"flow.xfeat: need 0 <= min_margin < full_margin, got "
                              f"{self.min_margin} and {self.full_margin}")
@@ -382,18 +375,18 @@ class XFeatFlow(FlowModel):
     def _refine_affine(self, frame_i: _Frame, frame_j: _Frame, centres, cells, tracked, tracking):
         """The affine LK (:func:`_affine_track`) from the translation LK's answers where that
         tracked (``tracking``), and each match's confidence factor from how well the fitted
-        patches correlate: 0 at ``lk_affine_min_ncc`` or below and where the fit failed,
-        rising linearly to 1 at ``lk_affine_full_ncc``. Returns (positions, factors)."""
+        patches correlate: 0 at ``AFFINE_MIN_NCC`` or below and where the fit failed,
+        rising linearly to 1 at ``AFFINE_FULL_NCC``. Returns (positions, factors)."""
         c = self.config
         if frame_i.affine is None:
-            frame_i.affine = _affine_templates(frame_i.grey_u8, centres, c.lk_affine_window_px, c.lk_affine_stride)
+            frame_i.affine = _affine_templates(frame_i.grey_u8, centres, c.lk_affine_window_px)
         pick = np.flatnonzero(tracking)
         refined, ok, ncc = _affine_track(frame_i.affine[cells[pick]], frame_j.grey_u8, tracked[pick],
                                          c.lk_affine_iterations)
         tracked = tracked.copy()
         tracked[pick] = np.where(ok[:, None], refined, tracked[pick])
         factor = np.zeros(len(cells))
-        ramp = np.clip((ncc - c.lk_affine_min_ncc) / (c.lk_affine_full_ncc - c.lk_affine_min_ncc), 0.0, 1.0)
+        ramp = np.clip((ncc - AFFINE_MIN_NCC) / (AFFINE_FULL_NCC - AFFINE_MIN_NCC), 0.0, 1.0)
         factor[pick] = np.where(ok, ramp, 0.0)
         return tracked, factor
 
@@ -654,12 +647,11 @@ def _unit_image(grey_u8: np.ndarray) -> torch.Tensor:
     return torch.tensor(grey_u8, dtype=torch.float32)[None, None] / 255.0
 
 
-def _affine_templates(grey_i: np.ndarray, centres: np.ndarray, size: int, stride: int = 1) -> _AffineTemplates:
-    """:class:`_AffineTemplates` of ``size`` x ``size`` windows at ``centres`` (n, 2) of i,
-    sampled every ``stride`` pixels."""
+def _affine_templates(grey_i: np.ndarray, centres: np.ndarray, size: int) -> _AffineTemplates:
+    """:class:`_AffineTemplates` of ``size`` x ``size`` windows at ``centres`` (n, 2) of i."""
     img_i = _unit_image(grey_i)
     half = (size - 1) / 2
-    axis = torch.arange(-half, half + 1e-6, stride, dtype=torch.float32)
+    axis = torch.linspace(-half, half, size)
     uy, ux = torch.meshgrid(axis, axis, indexing="ij")
     u = torch.stack([ux.reshape(-1), uy.reshape(-1)], -1)  # (S, 2)
     c = torch.tensor(centres, dtype=torch.float32)[:, None] + u[None]

@@ -59,14 +59,15 @@ def _errors(model, pair):
 
 
 def test_semidense_matches_the_induced_flow_of_ground_truth(teddy_pair) -> None:
-    # Measured here (the defaults: 2x, seeded, margins 0.05 / 0.25, LK and the affine LK's
-    # correlation test): median 1.59 px over 34 % of the visible cells, 0.3 % of them more
-    # than 8 px (a wrong cell) off; without the affine LK 1.54 px over 42 %, 0.7 %. Without
+    # Measured here (the DROID-VO (XFeat) preset's flow: the defaults, 2x, seeded, margins
+    # 0.05 / 0.25, LK, and the affine LK with its correlation test): median 1.59 px over 34 %
+    # of the visible cells, 0.3 % of them more than 8 px (a wrong cell) off; without the
+    # affine LK (the model's default) 1.54 px over 42 %, 0.7 %. Without
     # the margin test every mutual match counts: 2.58 px over 89 %, 11.9 % wrong (without
     # LK). The reference itself is off by about a pixel (mocap and Kinect, 1.2 deg median
     # rotation error over 5 frames, PROVENANCE.md). DIS, seeded the same way, has a median
     # of 1.3 px over pairs of this sequence, on 29 %.
-    errors, coverage, target, conf = _errors(XFeatFlow(), teddy_pair)
+    errors, coverage, target, conf = _errors(XFeatFlow(XFeatFlowConfig(lk_affine=True)), teddy_pair)
     assert coverage > 0.28
     assert np.median(errors) < 2.0
     assert np.mean(errors > 8) < 0.05
@@ -101,9 +102,9 @@ def test_lucas_kanade_refines_a_known_sub_pixel_shift(teddy_pair) -> None:
 
 
 def test_sparse_and_lighterglue_modes_match_too(teddy_pair) -> None:
-    # Measured here: sparse MNN median 1.69 px on 25 % of the cells (31 % without the affine
-    # LK's correlation test), LighterGlue (unseeded, 1x) 1.55 px on 17 % (21 %).
-    for config, least in ((XFeatFlowConfig(mode="sparse"), 0.2),
+    # Measured here (last with the present matching code): sparse MNN median 1.52 px on 31 %
+    # of the cells, LighterGlue (unseeded, 1x) 1.52 px on 21 %.
+    for config, least in ((XFeatFlowConfig(mode="sparse"), 0.3),
                           (XFeatFlowConfig(mode="sparse", matcher="lighterglue", seeded=False, upsample=1), 0.1)):
         errors, coverage, _, _ = _errors(XFeatFlow(config), teddy_pair)
         assert coverage > least, config
@@ -277,7 +278,7 @@ def test_the_affine_fit_correlation_takes_the_weight_off_a_wrong_match() -> None
     cells = np.flatnonzero(inside)
     wrong = ((truth[cells, 0] > 212) & (truth[cells, 0] < 288) & (truth[cells, 1] > 112) & (truth[cells, 1] < 168))
     frame = SimpleNamespace(grey_u8=u8_i, affine=None)
-    model = SimpleNamespace(config=XFeatFlowConfig())
+    model = SimpleNamespace(config=XFeatFlowConfig(lk_affine=True))
     tracked, factor = XFeatFlow._refine_affine(model, frame, SimpleNamespace(grey_u8=u8_j), centres, cells,
                                                truth[cells] + 0.3, np.ones(len(cells), bool))
     assert wrong.sum() > 20
