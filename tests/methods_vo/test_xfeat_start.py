@@ -45,9 +45,10 @@ def _run_recording_start(where, parallax_px: float | None, monkeypatch):
 
 
 def test_the_xfeat_preset_starts_early_and_keeps_track_on_forward_motion(ladder_suite, monkeypatch):
-    # Measured when written: the preset starts at frame 1, RTE 0.215 m (0.36 % of the 59.8 m
-    # path) against constant_velocity's 0.479 m; with the default parallax no start comes
-    # and the track is lost at frame 46.
+    # Measured (with the preset's affine LK): the preset starts at frame 1, RTE 0.240 m
+    # (0.40 % of the 59.8 m path) against constant_velocity's 0.479 m; with the default
+    # parallax no start comes and the track is lost at frame 39 (before the affine LK:
+    # 0.215 m, lost at 46).
     where = ladder_suite["kitti/90"]
     seq, estimate, start = _run_recording_start(where, None, monkeypatch)
     assert estimate.status.state == "ok", estimate.status.message
