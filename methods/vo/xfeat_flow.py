@@ -384,7 +384,7 @@ class XFeatFlow(FlowModel):
         refined, ok, ncc = _affine_track(frame_i.affine[cells[pick]], frame_j.grey_u8, tracked[pick],
                                          c.lk_affine_iterations)
         tracked = tracked.copy()
-        tracked[pick] = np.where(ok[:, None], refined, tracked[pick])
+        tracked[pick] = refined  # where the fit failed its factor is 0: the match is dropped
         factor = np.zeros(len(cells))
         ramp = np.clip((ncc - AFFINE_MIN_NCC) / (AFFINE_FULL_NCC - AFFINE_MIN_NCC), 0.0, 1.0)
         factor[pick] = np.where(ok, ramp, 0.0)
@@ -710,8 +710,3 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
     ok = torch.isfinite(d).all(1) & (singular[:, 1] > 0.5) & (singular[:, 0] < 2.0)
     return d.double().numpy(), ok.numpy(), ncc.double().numpy()
 
-
-def _affine_lk(grey_i: np.ndarray, grey_j: np.ndarray, centres: np.ndarray, starts: np.ndarray,
-               size: int, iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_affine_track` from i's patches at ``centres``, on one pair of images."""
-    return _affine_track(_affine_templates(grey_i, centres, size), grey_j, starts, iterations)

@@ -222,7 +222,7 @@ def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
     # centres have a median error of 0.23 px, the affine one's 0.013 px (measured when written).
     import cv2
 
-    from romeo_harness.methods.vo.xfeat_flow import _affine_lk
+    from romeo_harness.methods.vo.xfeat_flow import _affine_templates, _affine_track
 
     rng = np.random.default_rng(3)
     grey_i = cv2.GaussianBlur(rng.random((240, 320)).astype(np.float32), (0, 0), 1.5)
@@ -237,7 +237,7 @@ def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
     points = np.stack([xs.ravel(), ys.ravel()], 1).astype(np.float64)
     truth = points @ M.T + forward[:, 2]
     start = truth + 0.6
-    affine, ok, _ = _affine_lk(u8_i, u8_j, points, start, 15, 10)
+    affine, ok, _ = _affine_track(_affine_templates(u8_i, points, 15), u8_j, start, 10)
     shifted, status, _ = cv2.calcOpticalFlowPyrLK(
         u8_i, u8_j, points.astype(np.float32)[:, None], start.astype(np.float32)[:, None].copy(),
         winSize=(15, 15), maxLevel=1, flags=cv2.OPTFLOW_USE_INITIAL_FLOW)
