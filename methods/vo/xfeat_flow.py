@@ -436,7 +436,7 @@ class XFeatFlow(FlowModel):
         candidates, valid = self._window_cells(predicted, hx, wx, seeded)
         d_j = frame_j.descriptors.reshape(-1, 64)
         if seeded:
-            similarity = torch.einsum("nc,nkc->nk", d_i, d_j[candidates]).masked_fill(~valid, -2.0)
+            similarity = torch.einsum("nc,nkc->nk", d_i, _rows(d_j, candidates)).masked_fill(~valid, -2.0)
         else:  # every cell is a candidate: one product, not a gathered copy of j per query
             similarity = d_i @ d_j.T
         best, pick = similarity.max(dim=1)
@@ -520,6 +520,12 @@ def _to_upsampled(points: np.ndarray, scale: int) -> np.ndarray:
     return points if scale == 1 else (points + 0.5) * scale - 0.5
 
 
+def _rows(table: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """``table[index]`` for a long ``index`` of any shape: the same copy through
+    ``index_select``, several times faster on CPU than advanced indexing for wide rows."""
+    return table.index_select(0, index.reshape(-1)).reshape(*index.shape, *table.shape[1:])
+
+
 def _rival_similarity(similarity: torch.Tensor, candidates: torch.Tensor, matched: torch.Tensor,
                       width: int) -> torch.Tensor:
     """Per match, the best similarity (k,) among its candidate cells (k, K) two or more cells
@@ -576,7 +582,7 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     bu = (origin[:, :1] + span[None]).clamp(0, w - 1)  # (k, B)
     bv = (origin[:, 1:] + span[None]).clamp(0, h - 1)
     block_cells = (bv[:, :, None] * w + bu[:, None, :]).reshape(k, -1)
-    block = torch.einsum("kc,kbc->kb", query, descriptors.reshape(-1, 64)[block_cells])
+    block = torch.einsum("kc,kbc->kb", query, _rows(descriptors.reshape(-1, 64), block_cells))
     block = block.reshape(k, len(span), len(span))  # [row, column]
     # every step's position in cells, its bilinear corner (u0, v0) and weights
     x = (coarse[:, 0:1].to(torch.float32) + steps[None] / XFEAT_CELL).clamp(0, w - 1)  # (k, n)
@@ -633,14 +639,27 @@ class _AffineTemplates:
     offsets: torch.Tensor  # (S, 2) window pixel offsets u
 
     def __getitem__(self, index) -> "_AffineTemplates":
-        return _AffineTemplates(self.template[index], self.solve[index], self.offsets)
+        index = torch.as_tensor(index, dtype=torch.long)
+        return _AffineTemplates(_rows(self.template, index), _rows(self.solve, index), self.offsets)
 
 
 def _read_patches(image: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
-    """Bilinear samples of a (1, 1, H, W) image at (n, S, 2) pixel positions (x, y): (n, S)."""
+    """Bilinear samples of a (1, 1, H, W) image at (n, S, 2) pixel positions (x, y): (n, S).
+
+    The points are split into one batch per torch thread over the same image: grid_sample
+    runs its batch in parallel and one batch on a single thread. Each sample is the same
+    arithmetic either way."""
     h, w = image.shape[-2:]
+    n = len(points)
+    parts = max(1, min(torch.get_num_threads(), n))
+    pad = (-n) % parts
     grid = points * torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)]) - 1.0
-    return F.grid_sample(image, grid[None], mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+    if pad:
+        grid = torch.cat([grid, grid[:pad]])
+    grid = grid.reshape(parts, -1, *grid.shape[1:])
+    samples = F.grid_sample(image.expand(parts, -1, -1, -1), grid, mode="bilinear", padding_mode="border",
+                            align_corners=True)
+    return samples[:, 0].reshape(n + pad, -1)[:n]
 
 
 def _unit_image(grey_u8: np.ndarray) -> torch.Tensor:
@@ -702,7 +721,8 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
         moved = step[:, :2].norm(dim=1) + half * step[:, 2:].abs().sum(1)  # bounds a window pixel's move
         still = ~(moved < converged_px)  # NaN keeps iterating, and ends not ok
         if not still.all():
-            active, template, solve = active[still], template[still], solve[still]
+            keep = still.nonzero()[:, 0]
+            active, template, solve = active[keep], _rows(template, keep), _rows(solve, keep)
     final = patch_j(d, A)
     template = templates.template
     ncc = (final * template).sum(1) / (final.norm(dim=1) * template.norm(dim=1)).clamp_min(1e-12)

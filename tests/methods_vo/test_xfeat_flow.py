@@ -287,3 +287,31 @@ def test_the_affine_fit_correlation_takes_the_weight_off_a_wrong_match() -> None
     right = ~wrong & (factor > 0)
     assert np.median(np.linalg.norm(tracked[right] - truth[cells][right], axis=1)) < 0.05
     assert frame.affine is not None  # i's side is kept on the frame for its next edge
+
+
+
+def test_patches_read_in_one_batch_per_thread_are_a_single_reads_bits() -> None:
+    """The affine LK reads its patches in one grid_sample batch per torch thread (a single
+    batch runs on one thread) and gathers rows with index_select: neither may change a bit
+    of any sample or row. An odd number of points, one thread and two, against one plain
+    grid_sample over all of them."""
+    import torch.nn.functional as F
+
+    from romeo_harness.methods.vo.xfeat_flow import _read_patches, _rows
+
+    rng = np.random.default_rng(7)
+    image = torch.tensor(rng.random((1, 1, 60, 80)), dtype=torch.float32)
+    points = torch.tensor(rng.uniform(-3, 85, (77, 25, 2)), dtype=torch.float32)  # some off the image
+    grid = points * torch.tensor([2.0 / 79, 2.0 / 59]) - 1.0
+    plain = F.grid_sample(image, grid[None], mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+    threads = torch.get_num_threads()
+    try:
+        for n in (1, 2):
+            torch.set_num_threads(n)
+            assert torch.equal(_read_patches(image, points), plain)
+            assert torch.equal(_read_patches(image, points[:1]), plain[:1])
+    finally:
+        torch.set_num_threads(threads)
+    table = torch.arange(24.0).reshape(6, 4)
+    index = torch.tensor([[5, 0], [2, 2]])
+    assert torch.equal(_rows(table, index), table[index])
