@@ -8,6 +8,12 @@ conf:
     model: xfeat
     xfeat:
       lk_affine: true  # see the end of this file
+      # Network outputs (and the affine LK's side of a frame i) kept for 48 frames, not 16:
+      # after a keyframe the engine measures the frames that waited for it against it, and
+      # with 16 those frames' outputs were gone. On the bench TUM office 127 of 327 network
+      # runs were such repeats (200 frames); with 48, none, for about 50 MB more peak RSS.
+      # The answers are the same; only the work is.
+      frame_cache: 48
   # A matcher's kept cells are fewer than DIS's filled ones, but each is a tested match: the
   # engine calls an edge lost below 2 % of its cells (DIS: 5 %); 2 % of 512x320 is 51 cells.
   # XFeat's coverage falls as the views part (forward motion, large flow): a frame whose

@@ -593,8 +593,10 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     iu, iv = u0 - origin[:, :1], v0 - origin[:, 1:]  # corner's place in the block
     rows = torch.arange(k, device=device)[:, None, None]
 
+    side = len(span)
+
     def corner(dv: int, du: int) -> torch.Tensor:  # (k, n rows, n columns)
-        return block[rows, (iv + dv)[:, :, None], (iu + du)[:, None, :]]
+        return _rows(block.reshape(-1), (rows * side + (iv + dv)[:, :, None]) * side + (iu + du)[:, None, :])
 
     wa, wb = a[:, None, :], b[:, :, None]
     w00, w10, w01, w11 = (1 - wa) * (1 - wb), wa * (1 - wb), (1 - wa) * wb, wa * wb
@@ -602,7 +604,7 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     flat = (v0[:, :, None] * w + u0[:, None, :]).reshape(k, -1)
 
     def at(map_index: int, dv: int = 0, du: int = 0) -> torch.Tensor:
-        return gram[map_index].reshape(-1)[flat + dv * w + du].reshape(k, n, n)
+        return _rows(gram[map_index].reshape(-1), flat + dv * w + du).reshape(k, n, n)
 
     squared = (w00 * w00 * at(0) + w10 * w10 * at(0, 0, 1) + w01 * w01 * at(0, 1, 0)
                + w11 * w11 * at(0, 1, 1)
