@@ -8,11 +8,12 @@ conf:
     model: xfeat
     xfeat:
       lk_affine: true  # see the end of this file
-      # Network outputs (and the affine LK's side of a frame i) kept for 48 frames, not 16:
-      # after a keyframe the engine measures the frames that waited for it against it, and
-      # with 16 those frames' outputs were gone. On the bench TUM office 127 of 327 network
-      # runs were such repeats (200 frames); with 48, none, for about 50 MB more peak RSS.
-      # The answers are the same; only the work is.
+      # Network outputs kept for 48 frames, not 16: after a keyframe the engine measures the
+      # frames that waited for it against it, and with 16 those frames' outputs were gone.
+      # On the bench TUM office 127 of 327 network runs were such repeats (200 frames); with
+      # 48, none. The answers are the same bits; only the work differs. The affine LK's side
+      # of a frame stays on the 16 most recent (AFFINE_CACHE_FRAMES): on KITTI 00 at 512x320
+      # peak RSS went 1349 -> 1506 MB (1736 with the affine sides kept for all 48).
       frame_cache: 48
   # A matcher's kept cells are fewer than DIS's filled ones, but each is a tested match: the
   # engine calls an edge lost below 2 % of its cells (DIS: 5 %); 2 % of 512x320 is 51 cells.

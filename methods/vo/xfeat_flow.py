@@ -74,6 +74,9 @@ MATCHERS = ("mnn", "lighterglue")
 # car; an NCC of 0.9 or more kept 15 % of them and 70 % of the matches within 1 px.
 AFFINE_MIN_NCC = 0.5
 AFFINE_FULL_NCC = 0.9
+# The affine LK's side of a frame is kept on this many most recently used frames (see
+# XFeatFlow._drop_old_affine): at 512x320 it is 16 MB a frame.
+AFFINE_CACHE_FRAMES = 16
 
 
 @dataclass(frozen=True)
@@ -235,6 +238,7 @@ class XFeatFlow(FlowModel):
         cached = self._frames.get(index)
         if cached is not None and cached.fingerprint == fingerprint:
             self._frames.move_to_end(index)
+            self._drop_old_affine()
             return cached
         frame = self._run_network(grey, fingerprint)
         if self.config.refine == "lk":
@@ -242,7 +246,18 @@ class XFeatFlow(FlowModel):
         self._frames[index] = frame
         while len(self._frames) > self.config.frame_cache:
             self._frames.popitem(last=False)
+        self._drop_old_affine()
         return frame
+
+    def _drop_old_affine(self) -> None:
+        """Keep the affine LK's side of a frame (:class:`_AffineTemplates`, about six times
+        the size of its network outputs) only on the ``AFFINE_CACHE_FRAMES`` most recently
+        used frames: only an edge's frame i has one, and that is a keyframe of the window.
+        Past them a frame keeps its network outputs, which the engine still needs when it
+        measures the frames that waited for a keyframe against it; a dropped side is
+        recomputed, to the same bits, if the frame is an edge's i again."""
+        for frame in list(self._frames.values())[:-AFFINE_CACHE_FRAMES]:
+            frame.affine = None
 
     @torch.inference_mode()
     def _run_network(self, grey: np.ndarray, fingerprint: bytes) -> _Frame:

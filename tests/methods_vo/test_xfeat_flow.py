@@ -216,6 +216,31 @@ def test_a_frame_index_reused_for_another_image_is_recomputed(teddy_pair) -> Non
     assert not np.array_equal(first[0], swapped[0])
 
 
+
+def test_old_frames_keep_their_network_outputs_but_not_the_affine_side(teddy_pair) -> None:
+    """With a cache longer than AFFINE_CACHE_FRAMES, a frame used longer ago keeps its
+    descriptors (no second network run) but loses its affine templates; a frame's flow
+    is the same bits before and after its templates were dropped and rebuilt."""
+    from romeo_harness.methods.vo.xfeat_flow import AFFINE_CACHE_FRAMES
+
+    grey_i, grey_j, still, _, _ = teddy_pair
+    model = XFeatFlow(XFeatFlowConfig(lk_affine=True, frame_cache=AFFINE_CACHE_FRAMES + 4))
+    first = model.predict_grid(grey_i, grey_j, still, (0, 1), 8)
+    assert model._frames[0].affine is not None
+    runs = []
+    original = model._run_network
+    model._run_network = lambda grey, fingerprint: runs.append(1) or original(grey, fingerprint)
+    for k in range(AFFINE_CACHE_FRAMES):  # other frames push frame 0 past the affine bound
+        model._frame(100 + k, grey_j)
+        model._frames[100 + k].affine = "templates"  # what an edge's i would have
+    assert 0 in model._frames and model._frames[0].affine is None
+    assert sum(frame.affine is not None for frame in model._frames.values()) == AFFINE_CACHE_FRAMES
+    runs.clear()
+    again = model.predict_grid(grey_i, grey_j, still, (0, 1), 8)
+    assert runs == []  # both frames' network outputs were still cached
+    np.testing.assert_array_equal(first[0], again[0])
+    np.testing.assert_array_equal(first[1], again[1])
+
 def test_affine_lucas_kanade_follows_a_scaled_and_turned_patch() -> None:
     # A texture and its copy scaled by 12 % and turned by 4 degrees about the image centre
     # (a long edge's patch), started 0.85 px off: the translation LK's answers at the patch
