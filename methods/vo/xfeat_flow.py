@@ -252,7 +252,7 @@ class XFeatFlow(FlowModel):
     def _drop_old_affine(self) -> None:
         """Keep the affine LK's side of a frame (:class:`_AffineTemplates`, about six times
         the size of its network outputs) only on the ``AFFINE_CACHE_FRAMES`` most recently
-        used frames: only an edge's frame i has one, and that is a keyframe of the window.
+        used frames: only an edge's frame i has one, and that is mostly a window keyframe.
         Past them a frame keeps its network outputs, which the engine still needs when it
         measures the frames that waited for a keyframe against it; a dropped side is
         recomputed, to the same bits, if the frame is an edge's i again."""
