@@ -598,7 +598,8 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     bv = (origin[:, 1:] + span[None]).clamp(0, h - 1)
     block_cells = (bv[:, :, None] * w + bu[:, None, :]).reshape(k, -1)
     block = torch.einsum("kc,kbc->kb", query, _rows(descriptors.reshape(-1, 64), block_cells))
-    block = block.reshape(k, len(span), len(span))  # [row, column]
+    side = len(span)
+    block = block.reshape(k, side, side)  # [row, column]
     # every step's position in cells, its bilinear corner (u0, v0) and weights
     x = (coarse[:, 0:1].to(torch.float32) + steps[None] / XFEAT_CELL).clamp(0, w - 1)  # (k, n)
     y = (coarse[:, 1:2].to(torch.float32) + steps[None] / XFEAT_CELL).clamp(0, h - 1)
@@ -607,8 +608,6 @@ def _correlation_peak(frame: _Frame, query: torch.Tensor, coarse: torch.Tensor,
     a, b = x - u0, y - v0  # (k, n) each: columns by x, rows by y
     iu, iv = u0 - origin[:, :1], v0 - origin[:, 1:]  # corner's place in the block
     rows = torch.arange(k, device=device)[:, None, None]
-
-    side = len(span)
 
     def corner(dv: int, du: int) -> torch.Tensor:  # (k, n rows, n columns)
         return _rows(block.reshape(-1), (rows * side + (iv + dv)[:, :, None]) * side + (iu + du)[:, None, :])
