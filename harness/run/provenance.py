@@ -41,15 +41,22 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip()
 
 
+# Tracked but generated: make's report targets rewrite them, so a table made after another
+# in the same run would otherwise always read as made from a dirty checkout.
+GENERATED_PATHS = ("reports",)
+
+
 def collect_provenance() -> dict[str, Any]:
-    """Git commit and dirty flag (tracked files), package versions, machine, time."""
+    """Git commit and dirty flag (tracked files outside the generated ``GENERATED_PATHS``
+    differ from the commit), package versions, machine, time."""
     packages = {}
     for name in PROVENANCE_PACKAGES:
         try:
             packages[name] = version(name)
         except PackageNotFoundError:
             continue
-    status = _git("status", "--porcelain", "--untracked-files=no")
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                  *(f":(exclude){path}" for path in GENERATED_PATHS))
     return {
         "git_commit": _git("rev-parse", "HEAD"),
         "git_dirty": None if status is None else bool(status),

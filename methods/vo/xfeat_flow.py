@@ -651,7 +651,10 @@ class _AffineTemplates:
     are computed once for every grid cell and shared by all its edges and re-measurements."""
 
     template: torch.Tensor  # (n, S) zero-mean patches of i
-    solve: torch.Tensor  # (n, 6, S) (J^T J)^-1 J^T of the zero-mean patch's warp derivative
+    # (n, S, 6) ((J^T J)^-1 J^T)^T of the zero-mean patch's warp derivative J, stored
+    # transposed: a row of errors (1, S) times it is a plain matrix product, which torch
+    # runs 2-3 times faster than the same sums over S as a (6, S) matrix times a column.
+    solve: torch.Tensor
     offsets: torch.Tensor  # (S, 2) window pixel offsets u
 
     def __getitem__(self, index) -> "_AffineTemplates":
@@ -659,19 +662,27 @@ class _AffineTemplates:
         return _AffineTemplates(_rows(self.template, index), _rows(self.solve, index), self.offsets)
 
 
-def _read_patches(image: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
-    """Bilinear samples of a (1, 1, H, W) image at (n, S, 2) pixel positions (x, y): (n, S).
+def _read_warped(image: torch.Tensor, centres: torch.Tensor, maps: torch.Tensor | None,
+                 offsets: torch.Tensor) -> torch.Tensor:
+    """Bilinear samples of a (1, 1, H, W) image at centre + map @ u for each of the (n, 2)
+    ``centres`` (pixels, x y), its (n, 2, 2) map (None: the identity) and each of the (S, 2)
+    window ``offsets`` u: (n, S).
 
-    The points are split into one batch per torch thread over the same image: grid_sample
-    runs its batch in parallel and one batch on a single thread. Each sample is the same
-    arithmetic either way."""
+    The sampling grid is built in grid_sample's normalised units directly (the scale folded
+    into the small centres and maps, not applied to the (n, S, 2) grid), and the points are
+    split into one batch per torch thread over the same image: grid_sample runs its batch
+    in parallel and one batch on a single thread. An odd count is padded by repeating
+    points (at the (n, 2) level) and cropped."""
     h, w = image.shape[-2:]
-    n = len(points)
+    n = len(centres)
     parts = max(1, min(torch.get_num_threads(), n))
     pad = (-n) % parts
-    grid = points * torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)]) - 1.0
+    scale = torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)])
+    if maps is None:
+        maps = torch.eye(2).expand(n, 2, 2)
     if pad:
-        grid = torch.cat([grid, grid[:pad]])
+        centres, maps = torch.cat([centres, centres[:pad]]), torch.cat([maps, maps[:pad]])
+    grid = torch.einsum("nab,sb->nsa", maps * scale[:, None], offsets) + (centres * scale - 1.0)[:, None]
     grid = grid.reshape(parts, -1, *grid.shape[1:])
     samples = F.grid_sample(image.expand(parts, -1, -1, -1), grid, mode="bilinear", padding_mode="border",
                             align_corners=True)
@@ -689,16 +700,17 @@ def _affine_templates(grey_i: np.ndarray, centres: np.ndarray, size: int) -> _Af
     axis = torch.linspace(-half, half, size)
     uy, ux = torch.meshgrid(axis, axis, indexing="ij")
     u = torch.stack([ux.reshape(-1), uy.reshape(-1)], -1)  # (S, 2)
-    c = torch.tensor(centres, dtype=torch.float32)[:, None] + u[None]
+    c = torch.tensor(centres, dtype=torch.float32)
     dx, dy = torch.tensor([1.0, 0.0]), torch.tensor([0.0, 1.0])
-    tx = 0.5 * (_read_patches(img_i, c + dx) - _read_patches(img_i, c - dx))
-    ty = 0.5 * (_read_patches(img_i, c + dy) - _read_patches(img_i, c - dy))
-    template = _read_patches(img_i, c)
+    tx = 0.5 * (_read_warped(img_i, c + dx, None, u) - _read_warped(img_i, c - dx, None, u))
+    ty = 0.5 * (_read_warped(img_i, c + dy, None, u) - _read_warped(img_i, c - dy, None, u))
+    template = _read_warped(img_i, c, None, u)
     template = template - template.mean(1, keepdim=True)
     steepest = torch.stack([tx, ty, tx * u[None, :, 0], tx * u[None, :, 1], ty * u[None, :, 0], ty * u[None, :, 1]], -1)
     steepest = steepest - steepest.mean(1, keepdim=True)  # the zero-mean patch's derivative
     hessian = steepest.transpose(1, 2) @ steepest + 1e-6 * torch.eye(6)
-    return _AffineTemplates(template, torch.linalg.inv(hessian) @ steepest.transpose(1, 2), u)
+    solve = torch.linalg.inv(hessian) @ steepest.transpose(1, 2)
+    return _AffineTemplates(template, solve.transpose(1, 2).contiguous(), u)
 
 
 def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.ndarray, iterations: int,
@@ -717,9 +729,8 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
     half = float(u[:, 0].max())
     n = len(starts)
 
-    def patch_j(d, A):  # zero-mean patch of j under the warp
-        value = _read_patches(img_j, d[:, None] + torch.einsum("nab,sb->nsa", A, u))
-        return value - value.mean(1, keepdim=True)
+    def patch_j(d, A):  # j's patch under the warp
+        return _read_warped(img_j, d, A, u)
 
     d = torch.tensor(starts, dtype=torch.float32)
     A = torch.eye(2).expand(n, 2, 2).clone()
@@ -729,8 +740,10 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
         if not len(active):
             break
         d_a, A_a = d[active], A[active]
+        # Not made zero-mean: every row of i's side sums to zero over the window (it is
+        # built from the zero-mean derivative), so j's patch mean does not move the step.
         error = patch_j(d_a, A_a) - template
-        step = torch.einsum("nks,ns->nk", solve, error)  # (m, 6): the template's warp increment
+        step = (error[:, None] @ solve)[:, 0]  # (m, 6): the template's warp increment
         A_a = A_a @ torch.linalg.inv(eye + step[:, 2:].reshape(-1, 2, 2))
         d[active] = d_a - (A_a @ step[:, :2, None])[..., 0]
         A[active] = A_a
@@ -740,6 +753,7 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
             keep = still.nonzero()[:, 0]
             active, template, solve = active[keep], _rows(template, keep), _rows(solve, keep)
     final = patch_j(d, A)
+    final = final - final.mean(1, keepdim=True)
     template = templates.template
     ncc = (final * template).sum(1) / (final.norm(dim=1) * template.norm(dim=1)).clamp_min(1e-12)
     singular = torch.linalg.svdvals(A)

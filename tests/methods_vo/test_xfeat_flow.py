@@ -315,28 +315,45 @@ def test_the_affine_fit_correlation_takes_the_weight_off_a_wrong_match() -> None
 
 
 
-def test_patches_read_in_one_batch_per_thread_are_a_single_reads_bits() -> None:
-    """The affine LK reads its patches in one grid_sample batch per torch thread (a single
-    batch runs on one thread) and gathers rows with index_select: neither may change a bit
-    of any sample or row. An odd number of points, one thread and two, against one plain
-    grid_sample over all of them."""
+def test_warped_patches_read_in_one_batch_per_thread_are_a_single_reads_bits() -> None:
+    """The affine LK reads its patches at centre + A u in one grid_sample batch per torch
+    thread (a single batch runs on one thread) and gathers rows with index_select: neither
+    may change a bit of any sample or row. An odd number of points, one thread and two,
+    against one plain grid_sample over all of them; and on a linear ramp, whose bilinear
+    samples are exact, each sample is the ramp at centre + A u (the warp's meaning)."""
     import torch.nn.functional as F
 
-    from romeo_harness.methods.vo.xfeat_flow import _read_patches, _rows
+    from romeo_harness.methods.vo.xfeat_flow import _read_warped, _rows
 
     rng = np.random.default_rng(7)
-    image = torch.tensor(rng.random((1, 1, 60, 80)), dtype=torch.float32)
-    points = torch.tensor(rng.uniform(-3, 85, (77, 25, 2)), dtype=torch.float32)  # some off the image
-    grid = points * torch.tensor([2.0 / 79, 2.0 / 59]) - 1.0
-    plain = F.grid_sample(image, grid[None], mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+    h, w = 60, 80
+    image = torch.tensor(rng.random((1, 1, h, w)), dtype=torch.float32)
+    centres = torch.tensor(rng.uniform(-3, 85, (77, 2)), dtype=torch.float32)  # some off the image
+    maps = torch.eye(2) + torch.tensor(rng.normal(0, 0.2, (77, 2, 2)), dtype=torch.float32)
+    offsets = torch.tensor(rng.uniform(-4, 4, (25, 2)), dtype=torch.float32)
+    scale = torch.tensor([2.0 / (w - 1), 2.0 / (h - 1)])
+
+    def plain(c, m):  # one grid_sample batch over all the points
+        grid = torch.einsum("nab,sb->nsa", m * scale[:, None], offsets) + (c * scale - 1.0)[:, None]
+        return F.grid_sample(image, grid[None], mode="bilinear", padding_mode="border", align_corners=True)[0, 0]
+
     threads = torch.get_num_threads()
     try:
         for n in (1, 2):
             torch.set_num_threads(n)
-            assert torch.equal(_read_patches(image, points), plain)
-            assert torch.equal(_read_patches(image, points[:1]), plain[:1])
+            assert torch.equal(_read_warped(image, centres, maps, offsets), plain(centres, maps))
+            assert torch.equal(_read_warped(image, centres[:1], maps[:1], offsets), plain(centres[:1], maps[:1]))
     finally:
         torch.set_num_threads(threads)
+    ys, xs = torch.meshgrid(torch.arange(h, dtype=torch.float32), torch.arange(w, dtype=torch.float32), indexing="ij")
+    ramp = (0.01 * xs + 0.02 * ys)[None, None]
+    inside = torch.tensor([[30.0, 20.0], [50.5, 33.25], [12.0, 40.0]])
+    points = inside[:, None] + torch.einsum("nab,sb->nsa", maps[:3], offsets)
+    expected = 0.01 * points[..., 0] + 0.02 * points[..., 1]
+    assert torch.allclose(_read_warped(ramp, inside, maps[:3], offsets), expected, atol=1e-5)
+    assert torch.allclose(_read_warped(ramp, inside, None, offsets),
+                          0.01 * (inside[:, None, 0] + offsets[:, 0]) + 0.02 * (inside[:, None, 1] + offsets[:, 1]),
+                          atol=1e-5)
     table = torch.arange(24.0).reshape(6, 4)
     index = torch.tensor([[5, 0], [2, 2]])
     assert torch.equal(_rows(table, index), table[index])
