@@ -729,9 +729,6 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
     half = float(u[:, 0].max())
     n = len(starts)
 
-    def patch_j(d, A):  # j's patch under the warp
-        return _read_warped(img_j, d, A, u)
-
     d = torch.tensor(starts, dtype=torch.float32)
     A = torch.eye(2).expand(n, 2, 2).clone()
     eye = torch.eye(2)
@@ -742,7 +739,7 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
         d_a, A_a = d[active], A[active]
         # Not made zero-mean: every row of i's side sums to zero over the window (it is
         # built from the zero-mean derivative), so j's patch mean does not move the step.
-        error = patch_j(d_a, A_a) - template
+        error = _read_warped(img_j, d_a, A_a, u) - template
         step = (error[:, None] @ solve)[:, 0]  # (m, 6): the template's warp increment
         A_a = A_a @ torch.linalg.inv(eye + step[:, 2:].reshape(-1, 2, 2))
         d[active] = d_a - (A_a @ step[:, :2, None])[..., 0]
@@ -752,7 +749,7 @@ def _affine_track(templates: _AffineTemplates, grey_j: np.ndarray, starts: np.nd
         if not still.all():
             keep = still.nonzero()[:, 0]
             active, template, solve = active[keep], _rows(template, keep), _rows(solve, keep)
-    final = patch_j(d, A)
+    final = _read_warped(img_j, d, A, u)
     final = final - final.mean(1, keepdim=True)
     template = templates.template
     ncc = (final * template).sum(1) / (final.norm(dim=1) * template.norm(dim=1)).clamp_min(1e-12)
