@@ -174,8 +174,10 @@ def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray,
     tangent = _tangent_basis(t0)  # the translation moves on the unit sphere
 
     def pose(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        t = t0 + x[3] * tangent[0] + x[4] * tangent[1]
-        return _matmul3(Rotation.from_rotvec(x[:3]).as_matrix(), R0), t / np.sqrt(np.sum(t * t))
+        """(R, unit t) of parameters (5,), or (m, 3, 3) and (m, 3) of a stack (m, 5)."""
+        t = t0 + x[..., 3:4] * tangent[0] + x[..., 4:5] * tangent[1]
+        return (_matmul3(Rotation.from_rotvec(x[..., :3]).as_matrix(), R0),
+                t / np.sqrt(np.sum(t * t, axis=-1, keepdims=True)))
 
     def residuals(x: np.ndarray) -> np.ndarray:
         return _signed_sampson(_essential_of(*pose(x)), a, b, K)
@@ -211,8 +213,10 @@ def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: st
     for _ in range(iterations):
         z = (r / width) ** 2
         w = 1.0 / (1.0 + z * z) if loss == "arctan" else 1.0 / (1.0 + z)
-        J = np.stack([(residuals(x + dx) - residuals(x - dx)) / (2.0 * dx[k])
-                      for k, dx in enumerate(np.diag(_STEPS))], axis=1)
+        # All ten differences in one stacked evaluation: the same elementwise arithmetic
+        # per row as ten single ones (the same bits), without ten passes of Python.
+        plus_minus = residuals(np.concatenate([x + np.diag(_STEPS), x - np.diag(_STEPS)]))
+        J = np.stack([(plus_minus[k] - plus_minus[5 + k]) / (2.0 * _STEPS[k]) for k in range(5)], axis=1)
         H = np.sum((w[:, None, None] * J[:, :, None]) * J[:, None, :], axis=0)
         g = np.sum((w * r)[:, None] * J, axis=0)
         while damping < 1e12:
@@ -277,7 +281,10 @@ def _model(R: np.ndarray, t: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.nda
 
 
 def _skew(t: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
+    """The cross-product matrix of a (3,) vector, or (m, 3, 3) of a stack (m, 3)."""
+    x, y, z = t[..., 0], t[..., 1], t[..., 2]
+    zero = np.zeros_like(x)
+    return np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
 
 
 def _essential(a: np.ndarray, b: np.ndarray, K: np.ndarray, method: int, threshold: float = 1.0):
@@ -304,8 +311,8 @@ def _apply(M: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _matmul3(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``A @ B`` for 3x3 matrices without BLAS (:func:`_apply`)."""
-    return (A[:, :, None] * B[None, :, :]).sum(axis=1)
+    """``A @ B`` for 3x3 matrices (or stacks of them) without BLAS (:func:`_apply`)."""
+    return (A[..., :, :, None] * B[..., None, :, :]).sum(axis=-2)
 
 
 def _essential_of(R: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -334,15 +341,17 @@ def _pose_and_parallax(E, mask, a, b, K):
 
 def _signed_sampson(E: np.ndarray, a: np.ndarray, b: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Signed Sampson distance (grid px, the first-order distance to the epipolar
-    constraint) of each correspondence a -> b under E."""
+    constraint) of each correspondence a -> b under E: (P,), or (m, P) for a stack of m."""
     fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
     K_inv = np.array([[1.0 / fx, 0.0, -cx / fx], [0.0, 1.0 / fy, -cy / fy], [0.0, 0.0, 1.0]])
-    F = _matmul3(_matmul3(K_inv.T, E), K_inv)
-    x1 = np.column_stack([a, np.ones(len(a))])
-    x2 = np.column_stack([b, np.ones(len(b))])
-    Fx1, Ftx2 = _apply(F, x1), _apply(F.T, x2)
-    algebraic = np.sum(x2 * Fx1, axis=1)
-    denom = Fx1[:, 0] ** 2 + Fx1[:, 1] ** 2 + Ftx2[:, 0] ** 2 + Ftx2[:, 1] ** 2
+    F = _matmul3(_matmul3(K_inv.T, E), K_inv)[..., None]  # each entry broadcast over the points
+    u, v, p, q = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    # The epipolar lines F x1 and F^T x2 of the homogeneous (u, v, 1) and (p, q, 1), one
+    # coordinate at a time, and the algebraic error x2 . F x1 summed in that order.
+    line_j = [u * F[..., k, 0, :] + v * F[..., k, 1, :] + F[..., k, 2, :] for k in range(3)]
+    line_i = [p * F[..., 0, k, :] + q * F[..., 1, k, :] + F[..., 2, k, :] for k in range(2)]
+    algebraic = p * line_j[0] + q * line_j[1] + line_j[2]
+    denom = line_j[0] ** 2 + line_j[1] ** 2 + line_i[0] ** 2 + line_i[1] ** 2
     return algebraic / np.sqrt(np.maximum(denom, 1e-300))
 
 
