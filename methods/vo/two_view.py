@@ -200,7 +200,8 @@ _STEPS = np.array([1e-6, 1e-6, 1e-6, 1e-5, 1e-5])  # central differences: radian
 def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: str, iterations: int) -> np.ndarray:
     """Minimise sum(rho((r / width)^2)) over ``x`` by Levenberg-Marquardt on iteratively
     reweighted residuals (``loss``: ``arctan`` or ``cauchy``), a fixed number of
-    iterations, in elementwise numpy only (:func:`_polish`)."""
+    iterations, in elementwise numpy only (:func:`_polish`). ``residuals`` maps parameters
+    (5,) to (P,) residuals and a stack (m, 5) to (m, P)."""
     if loss not in ("arctan", "cauchy"):
         raise ValueError(f"two_view.refine_loss: expected 'arctan' or 'cauchy', got {loss!r}")
 
