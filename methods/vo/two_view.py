@@ -195,6 +195,7 @@ def _polish(start, a: np.ndarray, b: np.ndarray, K: np.ndarray,
 
 
 _STEPS = np.array([1e-6, 1e-6, 1e-6, 1e-5, 1e-5])  # central differences: radians, unit sphere
+_OFFSETS = np.diag(_STEPS)  # row k: parameter k's step
 
 
 def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: str, iterations: int) -> np.ndarray:
@@ -216,7 +217,7 @@ def _robust_levenberg_marquardt(residuals, x: np.ndarray, width: float, loss: st
         w = 1.0 / (1.0 + z * z) if loss == "arctan" else 1.0 / (1.0 + z)
         # All ten differences in one stacked evaluation: the same elementwise arithmetic
         # per row as ten single ones (the same bits), without ten passes of Python.
-        plus_minus = residuals(np.concatenate([x + np.diag(_STEPS), x - np.diag(_STEPS)]))
+        plus_minus = residuals(np.concatenate([x + _OFFSETS, x - _OFFSETS]))
         J = np.stack([(plus_minus[k] - plus_minus[5 + k]) / (2.0 * _STEPS[k]) for k in range(5)], axis=1)
         H = np.sum((w[:, None, None] * J[:, :, None]) * J[:, None, :], axis=0)
         g = np.sum((w * r)[:, None] * J, axis=0)

@@ -183,7 +183,6 @@ def test_the_polish_gives_the_same_bits_from_a_start_differing_in_its_last_digit
     assert np.array_equal(results[0][1], results[1][1]) and np.array_equal(results[0][2], results[1][2])
 
 
-
 def test_a_stack_of_models_gets_each_models_own_sampson_bits():
     """The polish's Jacobian evaluates ten perturbed models as one stack; a stacked model
     must get the bits it gets alone (else the stack would move the start), and those must
@@ -197,16 +196,18 @@ def test_a_stack_of_models_gets_each_models_own_sampson_bits():
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     stacked = _signed_sampson(_essential_of(R, t), uv_i, uv_j, K)
     assert stacked.shape == (10, len(uv_i))
+    K_inv = np.linalg.inv(K)
+    x1 = np.column_stack([uv_i, np.ones(len(uv_i))])
+    x2 = np.column_stack([uv_j, np.ones(len(uv_j))])
     for m in range(10):
         alone = _signed_sampson(_essential_of(R[m], t[m]), uv_i, uv_j, K)
         assert np.array_equal(stacked[m], alone)
-        F = np.linalg.inv(K).T @ (_skew(t[m]) @ R[m]) @ np.linalg.inv(K)
-        x1 = np.column_stack([uv_i, np.ones(len(uv_i))])
-        x2 = np.column_stack([uv_j, np.ones(len(uv_j))])
+        F = K_inv.T @ (_skew(t[m]) @ R[m]) @ K_inv
         line_j, line_i = x1 @ F.T, x2 @ F
         textbook = np.sum(x2 * line_j, 1) / np.hypot(np.hypot(line_j[:, 0], line_j[:, 1]),
                                                      np.hypot(line_i[:, 0], line_i[:, 1]))
         np.testing.assert_allclose(alone, textbook, rtol=1e-9, atol=1e-12)
+
 
 _KERNEL_PROBE = """
 import sys, numpy as np
