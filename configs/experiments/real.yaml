@@ -20,7 +20,7 @@ datasets:
     sequences: [rgbd_dataset_freiburg3_teddy]
     options: {stride: 1}
     methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always,
-              romeo_vo_sensor_paper_lambda, constant_velocity]
+              romeo_vo_sensor_always_uniform, romeo_vo_sensor_paper_lambda, constant_velocity]
   # fr1/rpy also scores a published RGB-D odometry on the same 30 frames: how far a method
   # with metric depth gets on this clip, beside the blind baseline.
   - name: tum_rgbd
@@ -28,19 +28,23 @@ datasets:
     sequences: [rgbd_dataset_freiburg1_rpy]
     options: {stride: 1, max_frames: 30}
     methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always,
-              romeo_vo_sensor_paper_lambda, constant_velocity, dvo_rgbd_published]
+              romeo_vo_sensor_always_uniform, romeo_vo_sensor_paper_lambda, constant_velocity,
+              dvo_rgbd_published]
   - name: euroc
     root: "${HARNESS_SHARED_DATA}/real/euroc_mav"
     sequences: [V1_01_easy]
     options: {stride: 1, max_frames: 50, groundtruth: ../estimates/evo_pr746/V101_gt.txt}
     methods: [droid_vo, droid_vo_xfeat, constant_velocity]
 # romeo_vo_sensor (the paper's gate) and romeo_vo_sensor_always (the depth term on for
-# every keyframe; romeo_vo_sensor_paper_lambda: that with the paper's lambda for DPT) need
-# the dataset's depth images: only the TUM-RGBD entries have them.
+# every keyframe; romeo_vo_sensor_always_uniform: that with one weight for every depth
+# instead of the sensor's disparity noise model; romeo_vo_sensor_paper_lambda: that with
+# the paper's lambda for DPT) need the dataset's depth images: only the TUM-RGBD entries
+# have them.
 # dvo_rgbd_published (configs/methods/dvo_rgbd_published.yaml): DVO's released fr1/rpy
 # trajectory, read, not run.
 methods: [droid_vo, droid_vo_xfeat, romeo_vo_sensor, romeo_vo_sensor_always,
-          romeo_vo_sensor_paper_lambda, constant_velocity, dvo_rgbd_published]
+          romeo_vo_sensor_always_uniform, romeo_vo_sensor_paper_lambda, constant_velocity,
+          dvo_rgbd_published]
 trials: 1
 timeout_s: 3600  # per job; the slowest, XFeat on KITTI at 512x320, takes a few minutes here
 alignment: [se3, sim3]

@@ -1,7 +1,8 @@
 # RoMeO-VO (always regularise) [SENSOR DEPTH] with the paper's lambda, 0.05, tuned for
 # DPT-Hybrid's ~10 % depth error, instead of the 5 its sensor configurations take for a
-# ~1 % sensor (romeo_vo_sensor.yaml says why); otherwise romeo_vo_sensor_always. make table-real runs it beside them, so
-# the table shows what the weight does to the metric scale.
+# ~1 % sensor (romeo_vo_sensor.yaml says why), and uniform over the cells as the paper's
+# Eq. 1 has it; otherwise romeo_vo_sensor_always. make table-real runs it beside them,
+# so the table shows what the paper's term does to the metric scale.
 method: romeo_vo
 conf:
   mono:
@@ -12,3 +13,4 @@ conf:
     lam: 0.05
     use_mvs: false
     prior_sampling: centre
+    prior_noise: uniform

@@ -3,7 +3,9 @@
 - Initialisation: a new keyframe's inverse depth is the monocular metric prior pooled to
   the 1/8 grid (instead of DROID's constant), which is what gives the poses metric scale.
 - Eq. 1: the prior term C_i * lambda * w_i * ||d_i - d*_i||^2, with d* the mono prior (or
-  the MVS depth once it replaced it) and w_i the keyframe's mean flow confidence.
+  the MVS depth once it replaced it) and w_i the keyframe's mean flow confidence;
+  ``prior_noise: disparity`` scales each cell's weight by (1 m / d*)^4, the inverse
+  variance of a sensor that measures disparity (:func:`disparity_noise_weight`).
 - Eq. 2: the adaptive gate C_i (:mod:`methods.romeo.gate`); ``regularization`` "always" or
   "never" are the paper's ablations. "oracle" is a diagnostic, ORACLE: after the same
   warm-up, C_i = 1 iff the prior's AbsRel against the ground-truth depth is at most
@@ -44,6 +46,7 @@ from romeo_harness.methods.vo.flow import grid_centre_taps
 
 REGULARIZATION_MODES = ("adaptive", "always", "never", "oracle")
 PRIOR_SAMPLINGS = ("block", "centre")
+PRIOR_NOISE_MODELS = ("uniform", "disparity")
 GATE_REFERENCES = ("initial", "keyframe")
 
 
@@ -73,6 +76,13 @@ class GuidanceConfig:
     # 320x240, always regularised: Sim(3) scale 1.012 with blocks, 1.009 at centres;
     # ATE/RTE 1.45 and 1.30 in make table-real).
     prior_sampling: str = "block"
+    # The prior's noise model, which sets how the depth term weights each cell. "uniform":
+    # lam everywhere, the paper's Eq. 1 (one noise level in metres for every depth).
+    # "disparity": a sensor that measures disparity (structured light, stereo) has a
+    # constant noise in inverse depth, so its depth noise grows as depth squared (the
+    # Kinect: Khoshelham & Elberink 2012) and the term's inverse variance weight falls as
+    # depth^-4: lam (1 m / d*)^4, lam being the weight of a cell 1 m away.
+    prior_noise: str = "uniform"
     use_mvs: bool = True
     mvs_after_iteration: int = 8  # Eq. 3 is checked after this BA iteration of a keyframe
     mvs_min_translation_m: float = 0.1
@@ -82,7 +92,7 @@ class GuidanceConfig:
 
     def __post_init__(self) -> None:
         choices = {"regularization": REGULARIZATION_MODES, "gate_resolution": GATE_RESOLUTIONS,
-                   "prior_sampling": PRIOR_SAMPLINGS,
+                   "prior_sampling": PRIOR_SAMPLINGS, "prior_noise": PRIOR_NOISE_MODELS,
                    "gate_brightness": BRIGHTNESS_MODELS, "gate_reference": GATE_REFERENCES}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -150,6 +160,12 @@ def sample_inverse_depth_at_centres(depth_m: np.ndarray, factor: int,
     cells = total > 0
     rho = np.where(cells, (weights * inverse).sum((1, 3)) / np.maximum(total, 1e-12), np.nan)
     return _median_filled(rho), cells
+
+
+def disparity_noise_weight(depth_m: torch.Tensor) -> torch.Tensor:
+    """(1 m / depth)^4: a disparity sensor's inverse variance in depth, relative to 1 m
+    (noise sigma_rho constant in inverse depth is sigma_rho depth^2 in depth)."""
+    return depth_m.clamp(min=1e-6) ** -4
 
 
 def prior_abs_rel(depth_m: np.ndarray, gt_depth_m: np.ndarray | None) -> float:
@@ -288,6 +304,8 @@ class RomeoDepth:
         depth = torch.stack([s.target_depth if s is not None else torch.ones_like(confidence[0])
                              for s in states])
         weight = gates[:, None, None] * self.config.lam * confidence
+        if self.config.prior_noise == "disparity":
+            weight = weight * disparity_noise_weight(depth)
         for position, state in enumerate(states):
             if state is not None and state.valid is not None:
                 weight[position] = weight[position] * state.valid

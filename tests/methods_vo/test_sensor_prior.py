@@ -107,3 +107,25 @@ def test_centre_sampling_uses_valid_taps_only_and_marks_cells_without_any() -> N
         sample_inverse_depth_at_centres(np.zeros((16, 16)), 8, (2, 2))
     with pytest.raises(ValueError, match="prior_sampling"):
         GuidanceConfig(prior_sampling="nearest")
+
+
+def test_the_disparity_noise_model_weights_each_cell_by_its_depth_to_the_minus_four() -> None:
+    """A sensor that measures disparity has one noise level in inverse depth, so a cell
+    twice as far has four times the depth noise and a sixteenth of the weight; a cell at
+    1 m keeps lam. The uniform model (the paper's) weights every valid cell lam."""
+    depth = np.full((16, 24), 2.0, np.float32)
+    depth[:8, 8:16] = 1.0
+    depth[8:, 16:] = 4.0
+    depth[:8, :8] = 0.0  # a hole: no term whatever the model
+    weights = {}
+    for noise in ("uniform", "disparity"):
+        config = GuidanceConfig(regularization="always", lam=5.0, prior_noise=noise, prior_sampling="centre")
+        guidance = RomeoDepth(SensorDepth(), config, "indoor", 8)
+        guidance.set_frame(5, np.zeros((16, 24, 3), np.uint8), depth)
+        guidance.initial_inv_depth(5, None, (2, 3), None)
+        weights[noise] = guidance.prior([5], torch.full((1, 2, 3), 0.5, dtype=torch.float64)).weight[0]
+    np.testing.assert_allclose(weights["uniform"].numpy(), [[0, 2.5, 2.5], [2.5, 2.5, 2.5]])
+    np.testing.assert_allclose(weights["disparity"].numpy(),
+                               [[0, 2.5, 2.5 / 16], [2.5 / 16, 2.5 / 16, 2.5 / 256]])
+    with pytest.raises(ValueError, match="prior_noise"):
+        GuidanceConfig(prior_noise="kinect")

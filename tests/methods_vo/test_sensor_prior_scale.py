@@ -5,8 +5,9 @@ ground truth; 0.54 m of path), preprocessed as configs/datasets/tum_rgbd.yaml sa
 as make table-real runs it), with the committed configuration
 configs/methods/romeo_vo_sensor_always.yaml. With metric depth the estimate needs no
 scale: the SE(3)-aligned ATE stays near the Sim(3)-aligned RTE and the Sim(3) scale near 1.
-Measured (one torch thread): lambda 5, the configuration's, ATE/RTE 1.06 and Sim(3) scale
-1.009; the paper's 0.05 (tuned for DPT's ~10 % error), ATE/RTE 1.51 and scale 0.972.
+Measured (one torch thread): lambda 5 with the disparity noise model, the configuration's,
+ATE/RTE 1.05 and Sim(3) scale 0.992 (uniform in depth: 1.06 and 1.009); the paper's term,
+0.05 (tuned for DPT's ~10 % error) and uniform, ATE/RTE 1.51 and scale 0.972.
 """
 
 from __future__ import annotations
@@ -41,5 +42,5 @@ def _run(extra: dict) -> tuple[float, float]:
 
 def test_the_sensor_prior_sets_the_metric_scale() -> None:
     ratio, scale = _run({})
-    assert ratio <= 1.25  # measured 1.06 (lambda 0.05: 1.51)
-    assert abs(scale - 1.0) <= 0.02  # measured 0.009 (lambda 0.05: 0.028)
+    assert ratio <= 1.25  # measured 1.05 (the paper's term: 1.51)
+    assert abs(scale - 1.0) <= 0.02  # measured 0.008 (the paper's term: 0.028)

@@ -47,8 +47,8 @@ def test_the_real_experiment_plans_each_method_where_it_can_run(tmp_path: Path, 
         assert job.root.startswith(str(tmp_path / "shared")) and job.dataset_options["stride"] == 1
     tum = ["tum_rgbd/rgbd_dataset_freiburg3_teddy", "tum_rgbd/rgbd_dataset_freiburg1_rpy"]
     assert by_tag["romeo_vo_sensor"] == by_tag["romeo_vo_sensor_always"] == tum
-    assert by_tag["romeo_vo_sensor_paper_lambda"] == tum
-    assert len(by_tag["droid_vo_xfeat"]) == len(by_tag["constant_velocity"]) == 4 and len(jobs) == 19
+    assert by_tag["romeo_vo_sensor_always_uniform"] == by_tag["romeo_vo_sensor_paper_lambda"] == tum
+    assert len(by_tag["droid_vo_xfeat"]) == len(by_tag["constant_velocity"]) == 4 and len(jobs) == 21
     assert by_tag["dvo_rgbd_published"] == ["tum_rgbd/rgbd_dataset_freiburg1_rpy"]
     dvo = next(j for j in jobs if j.key.tag == "dvo_rgbd_published")
     assert (dvo.method, dvo.conf["sensor"]) == ("precomputed", "rgbd")
