@@ -73,8 +73,8 @@ class GuidanceConfig:
     # block) or "centre" (bilinear at the cell's centre, where the flow is read: valid
     # pixels only). A learned prior is smooth and the two agree; a depth sensor's image is
     # sharp, and a block straddling a depth edge averages two surfaces (fr3/teddy at
-    # 320x240, always regularised: Sim(3) scale 1.012 with blocks, 1.009 at centres;
-    # ATE/RTE 1.45 and 1.30 in make table-real).
+    # 320x240, always regularised, uniform noise: Sim(3) scale 1.012 with blocks, 1.009 at
+    # centres; ATE/RTE 1.45 and 1.30 in make table-real).
     prior_sampling: str = "block"
     # The prior's noise model, which sets how the depth term weights each cell. "uniform":
     # lam everywhere, the paper's Eq. 1 (one noise level in metres for every depth).

@@ -18,8 +18,10 @@ i -> i + 10 (1.003-1.019) and 1.0146 at i -> i + 20 (1.0076 and 1.0090 on the na
 640x480 frames: not the resize). On the synthetic TUM office (exact depth) the same fits
 give 0.9988 (DIS, 0.998-1.000) and 1.0008 (LK, 0.999-1.003). So the image motion and the
 mocap agree with a depth 0.5-1.5 % larger than the Kinect's: most of the Sim(3) scale of
-1.009 that RoMeO-VO [SENSOR DEPTH], always regularising, has on teddy
-(reports/real/real.md) is what its inputs say, not an error the engine adds.
+1.009 that RoMeO-VO [SENSOR DEPTH], always regularising with one weight for every depth,
+has on teddy (reports/real/real.md) is what its inputs say, not an error the engine adds.
+The cells beyond 1.8 m agree least (s 1.03 at i -> i + 10, loosely held by their small
+parallax) and weigh least under the sensor's disparity noise model (prior_noise).
 """
 
 from __future__ import annotations
