@@ -28,11 +28,11 @@
 # constant in inverse depth and grows as depth squared in metres (about 1.5 mm at 1 m,
 # 4 cm at 5 m for the Kinect, Khoshelham & Elberink 2012). The term's weight falls with
 # it, lam (1 m / d)^4, lam being the weight at 1 m, where the ~1 % above holds. Uniform in
-# metres, a background 4-6 m away (fr3/teddy's wall, a twentieth of its cells) counts as
-# much per metre of error as the teddy at 0.8 m while being 25-50 times noisier, and
-# sets the scale: on teddy, always regularised, the Sim(3) scale is 1.009 with lam 2.5,
-# 5 and 10 alike (ATE/RTE 1.30-1.31), 0.991, 0.993 and 1.001 with this model (1.25, 1.19,
-# 1.00). The image motion under the mocap's translation agrees: fitting a depth scale to
+# metres, fr3/teddy's background (beyond 1.8 m, median 4.2 m, 58 % of the cells with
+# depth) counts as much per metre of error as the teddy at 0.8 m while being a median 27
+# times noisier, and sets the scale: on teddy, always regularised, the Sim(3) scale is
+# 1.009 with lam 2.5, 5 and 10 alike (ATE/RTE 1.30-1.31), 0.991, 0.993 and 1.001 with this
+# model (1.25, 1.19, 1.00; probes). The image motion under the mocap's translation agrees: fitting a depth scale to
 # DIS's flow per edge i -> i + 10, the near cells (< 1 m) give 1.005 and the far ones
 # (> 1.8 m) 1.03, poorly held by their small parallax (1.13 at i -> i + 20).
 method: romeo_vo
