@@ -43,9 +43,14 @@ GT_SEQUENCES = tuple(f"{i:02d}" for i in range(11))  # public poses: 00-10
 _DEFAULT_SIZE = (1241, 376)  # 00-02, used only by `check` when no image exists
 
 
+# ``camera: auto`` takes the first of these a sequence holds: the left colour camera the
+# paper's tables use, else the left grey one (KITTI ships the two pairs as separate zips).
+AUTO_CAMERAS = ("image_2", "image_0", "image_3", "image_1")
+
+
 @dataclass(frozen=True)
 class KittiOptions(DatasetOptions):
-    camera: Literal["image_0", "image_1", "image_2", "image_3"] = "image_2"
+    camera: Literal["image_0", "image_1", "image_2", "image_3", "auto"] = "image_2"
 
 
 class KittiOdometry(NativeLayoutAdapter):
@@ -74,13 +79,23 @@ class KittiOdometry(NativeLayoutAdapter):
             name = f"{int(name):02d}"
         return resolve_folder(folder, name)
 
+    def camera_folder(self, seq_dir: Path) -> str:
+        """The image folder of the configured camera (``auto``: the first present)."""
+        if self.conf.camera != "auto":
+            return self.conf.camera
+        present = [name for name in AUTO_CAMERAS if (seq_dir / name).is_dir()]
+        if not present:
+            raise DatasetError(f"{seq_dir}: no image folder; {camera_hint(seq_dir)}")
+        return present[0]
+
     def _frame_index(self, seq_dir: Path) -> FrameIndex:
         listing = seq_dir / "times.txt"
+        camera = self.camera_folder(seq_dir)
         if not require_file(listing).read_bytes().strip():
             raise DatasetError(f"{listing}: empty; expected one timestamp per image of "
-                               f"{self.conf.camera} (an empty sequence)")
+                               f"{camera} (an empty sequence)")
         stamps = read_kitti_times(listing)
-        images = seq_dir / self.conf.camera
+        images = seq_dir / camera
         if not images.is_dir():
             raise DatasetError(f"{images}: not found; {camera_hint(seq_dir)}")
         paths = tuple(images / f"{i:06d}.png" for i in range(stamps.shape[0]))
@@ -93,7 +108,7 @@ class KittiOdometry(NativeLayoutAdapter):
         return FrameIndex(listing, stamps, paths)
 
     def _native_camera(self, seq_dir: Path, first_image: Path | None) -> Camera:
-        projection = read_calib(seq_dir / "calib.txt")[f"P{self.conf.camera[-1]}"]
+        projection = read_calib(seq_dir / "calib.txt")[f"P{self.camera_folder(seq_dir)[-1]}"]
         width, height = image_size(first_image) if first_image is not None else _DEFAULT_SIZE
         K = projection[:, :3]
         return Camera.from_params(width, height, K[0, 0], K[1, 1], K[0, 2], K[1, 2])
@@ -109,7 +124,7 @@ class KittiOdometry(NativeLayoutAdapter):
     def _gt_to_camera(self, seq_dir: Path, gt: Trajectory) -> Trajectory:
         """Camera-0 poses (the poses file's, or a ``groundtruth`` file's) -> the chosen
         camera's, with its P's 4th column."""
-        projection = read_calib(seq_dir / "calib.txt")[f"P{self.conf.camera[-1]}"]
+        projection = read_calib(seq_dir / "calib.txt")[f"P{self.camera_folder(seq_dir)[-1]}"]
         return Trajectory(gt.timestamps_s, gt.world_from_cam @ cam0_from_camera(projection))
 
 

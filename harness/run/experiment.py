@@ -29,6 +29,7 @@ from romeo_harness.run.job import (
     method_config_hash,
     resolve_method_conf,
 )
+from romeo_harness.run.present import present_sequences
 from romeo_harness.run.provenance import collect_provenance
 from romeo_harness.run.record import is_complete
 from romeo_harness.run.store import ResultsStore, RunKey, check_same_config
@@ -61,8 +62,14 @@ class MethodEntry:
 class DatasetEntry:
     name: str  # registry key or "module:Class"
     root: Path | None = None  # None: taken from the generated synthetic suite
-    sequences: tuple[str, ...] | None = None  # None: every sequence under the root
+    # None: the dataset YAML's sequences (a real root), else every sequence under the root
+    sequences: tuple[str, ...] | None = None
     options: dict[str, Any] = field(default_factory=dict)  # adapter keyword options
+    # Shell patterns instead of sequences: every sequence under the root that matches and
+    # loads with images and ground truth (harness/run/present.py); the rest are logged.
+    present: tuple[str, ...] | None = None
+    # Options of one sequence over ``options`` (a partial copy's own ground-truth file).
+    sequence_options: dict[str, dict[str, Any]] = field(default_factory=dict)
     # The experiment's method tags that run here (None: all): a method that needs what
     # only some datasets have (sensor depth) is planned only where it can run.
     methods: tuple[str, ...] | None = None
@@ -174,7 +181,29 @@ def _with_dataset_config(ds: DatasetEntry) -> DatasetEntry:
     if ds.name not in DATASETS.names():
         return ds  # a "module:Class" adapter has no dataset YAML
     dconf = load_dataset_config(ds.name, ds.options)
-    return replace(ds, sequences=ds.sequences or dconf.sequences or None, options=dconf.options)
+    listed = ds.sequences or (None if ds.present is not None else dconf.sequences) or None
+    return replace(ds, sequences=listed, options=dconf.options)
+
+
+def _sequences_of(ds: DatasetEntry, cls: type, root: Path) -> tuple[str, ...]:
+    """The entry's sequences: listed, found by ``present`` patterns, or all under the root."""
+    if ds.present is not None:
+        if ds.sequences:
+            raise ConfigError(f"dataset {ds.name!r} (root {ds.root}): give sequences or "
+                              "present patterns, not both")
+        return tuple(present_sequences(cls, root, ds.options, ds.present, ds.sequence_options))
+    if ds.sequences is None:
+        return tuple(cls(root, **ds.options).sequence_names())
+    unknown = sorted(set(ds.sequence_options) - set(ds.sequences))
+    if unknown:
+        raise ConfigError(f"dataset {ds.name!r} (root {ds.root}): sequence_options names "
+                          f"{unknown}, which are not among its sequences {list(ds.sequences)}")
+    return ds.sequences
+
+
+def _options_for(ds: DatasetEntry, sequence: str) -> dict[str, Any]:
+    """The adapter options of one sequence: its ``sequence_options`` over the entry's."""
+    return deep_merge(dict(ds.options), ds.sequence_options.get(sequence) or {})
 
 
 def _entries_for(ds: DatasetEntry, entries: Sequence[MethodEntry]) -> list[MethodEntry]:
@@ -227,13 +256,12 @@ def plan(
             )
         if ds.root is not None:
             ds = _with_dataset_config(ds)  # a real download: its dataset YAML applies
-        sequences = ds.sequences
-        if sequences is None:
-            sequences = tuple(cls(root, **ds.options).sequence_names())
+        sequences = _sequences_of(ds, cls, root)
         for entry in here:
             conf_dict = resolve_method_conf(entry.method, entry.conf_for(key))
-            chash = method_config_hash(entry.method, conf_dict, ds.name, ds.options, conf.device)
             for sequence in sequences:
+                options = _options_for(ds, str(sequence))
+                chash = method_config_hash(entry.method, conf_dict, ds.name, options, conf.device)
                 for trial in range(conf.trials):
                     run_key = RunKey(entry.tag, key, str(sequence), trial)
                     jobs.append(
@@ -245,7 +273,7 @@ def plan(
                             dataset=ds.name,
                             root=str(Path(root).resolve()),
                             record_dir=str(store.record_dir(run_key).resolve()),
-                            dataset_options=dict(ds.options),
+                            dataset_options=options,
                             eval=asdict(conf.eval),
                             alignment=conf.alignment,
                             timeout_s=conf.timeout_s, memory_limit_mb=conf.memory_limit_mb,

@@ -106,6 +106,25 @@ def test_grey_only_download_names_the_cameras_present(real_sequences):
     np.testing.assert_array_equal(seq.gt.world_from_cam, poses.world_from_cam)  # P0: cam0 itself
 
 
+def test_camera_auto_takes_the_colour_camera_where_there_is_one(kitti00, real_sequences):
+    """``camera: auto`` (make table-real, any copy of the data): image_2 with its P2 and the
+    ground truth moved to it where the copy has it; the grey image_0 of a grey-only copy."""
+    root, poses, times, _ = kitti00
+    (root / "dataset" / "sequences" / "00" / "image_0").mkdir()
+    auto = KittiOdometry(root, camera="auto", max_frames=5).load("00")
+    colour = KittiOdometry(root, max_frames=5).load("00")
+    assert auto.frame_paths == colour.frame_paths and auto.frame_paths[0].parent.name == "image_2"
+    np.testing.assert_array_equal(auto.gt.world_from_cam, colour.gt.world_from_cam)
+    grey_root = need(real_sequences / "kitti_odometry")
+    grey = KittiOdometry(grey_root, camera="auto").load("00")
+    assert grey.frame_paths[0].parent.name == "image_0" and len(grey) == 150
+    empty = root / "empty" / "sequences" / "00"
+    empty.mkdir(parents=True)
+    (empty / "times.txt").write_text("0.0\n0.1\n")
+    with pytest.raises(DatasetError, match="no image folder; sequences/00 has no image_0"):
+        KittiOdometry(root / "empty", camera="auto").load("00")
+
+
 def test_camera_hint_lists_every_camera_folder(tmp_path):
     make_kitti(tmp_path, "00")
     seq_dir = tmp_path / "dataset" / "sequences" / "00"
