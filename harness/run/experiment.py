@@ -74,6 +74,10 @@ class DatasetEntry:
     # only some datasets have (sensor depth) is planned only where it can run.
     methods: tuple[str, ...] | None = None
 
+    def options_for(self, sequence: str) -> dict[str, Any]:
+        """The adapter options of one sequence: its ``sequence_options`` over ``options``."""
+        return deep_merge(self.options, self.sequence_options.get(sequence) or {})
+
 
 @dataclass(frozen=True)
 class SyntheticSuite:
@@ -191,7 +195,7 @@ def _sequences_of(ds: DatasetEntry, cls: type, root: Path) -> tuple[str, ...]:
         if ds.sequences:
             raise ConfigError(f"dataset {ds.name!r} (root {ds.root}): give sequences or "
                               "present patterns, not both")
-        return tuple(present_sequences(cls, root, ds.options, ds.present, ds.sequence_options))
+        return tuple(present_sequences(cls, root, ds))
     if ds.sequences is None:
         return tuple(cls(root, **ds.options).sequence_names())
     unknown = sorted(set(ds.sequence_options) - set(ds.sequences))
@@ -199,11 +203,6 @@ def _sequences_of(ds: DatasetEntry, cls: type, root: Path) -> tuple[str, ...]:
         raise ConfigError(f"dataset {ds.name!r} (root {ds.root}): sequence_options names "
                           f"{unknown}, which are not among its sequences {list(ds.sequences)}")
     return ds.sequences
-
-
-def _options_for(ds: DatasetEntry, sequence: str) -> dict[str, Any]:
-    """The adapter options of one sequence: its ``sequence_options`` over the entry's."""
-    return deep_merge(dict(ds.options), ds.sequence_options.get(sequence) or {})
 
 
 def _entries_for(ds: DatasetEntry, entries: Sequence[MethodEntry]) -> list[MethodEntry]:
@@ -260,7 +259,7 @@ def plan(
         for entry in here:
             conf_dict = resolve_method_conf(entry.method, entry.conf_for(key))
             for sequence in sequences:
-                options = _options_for(ds, str(sequence))
+                options = ds.options_for(str(sequence))
                 chash = method_config_hash(entry.method, conf_dict, ds.name, options, conf.device)
                 for trial in range(conf.trials):
                     run_key = RunKey(entry.tag, key, str(sequence), trial)

@@ -10,40 +10,33 @@ the reason and not run, so the same experiment serves any copy of the data.
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
 from fnmatch import fnmatch
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from romeo_harness.core.errors import HarnessError
-from romeo_harness.run.config_files import deep_merge
+
+if TYPE_CHECKING:
+    from romeo_harness.run.experiment import DatasetEntry
 
 logger = logging.getLogger(__name__)
 
 MIN_FRAMES = 2  # fewer frames give no motion to score
 
 
-def present_sequences(
-    adapter_class: type,
-    root: Path,
-    options: Mapping[str, Any],
-    patterns: Sequence[str],
-    sequence_options: Mapping[str, Mapping[str, Any]] | None = None,
-) -> list[str]:
-    """The sequence names under ``root`` that match one of ``patterns`` (shell globs) and
-    load with at least two images and ground truth, each with its ``sequence_options``
-    over ``options``. A missing root holds none."""
+def present_sequences(adapter_class: type, root: Path, entry: DatasetEntry) -> list[str]:
+    """The sequence names under ``root`` that match one of the entry's ``present`` patterns
+    (shell globs) and load with at least two images and ground truth, each with its own
+    options (:meth:`DatasetEntry.options_for`). A missing root holds none."""
     root = Path(root)
     if not root.is_dir():
         logger.info("%s: no such folder, no sequences to run", root)
         return []
-    names = adapter_class(root, **options).sequence_names()
     kept = []
-    for name in names:
-        if not any(fnmatch(name, pattern) for pattern in patterns):
+    for name in adapter_class(root, **entry.options).sequence_names():
+        if not any(fnmatch(name, pattern) for pattern in entry.present or ()):
             continue
-        merged = deep_merge(dict(options), dict((sequence_options or {}).get(name) or {}))
-        reason = why_not_scorable(adapter_class(root, **merged), name)
+        reason = why_not_scorable(adapter_class(root, **entry.options_for(name)), name)
         if reason is None:
             kept.append(name)
         else:
